@@ -164,3 +164,26 @@ def test_radau_is_bounded_in_time_and_says_so() -> None:
     assert result.status == "failed"
     assert "Radau" in result.message or "max_wall_time" in result.message, result.message
     assert 'integrator = "generalized-alpha"' in result.message  # never "try radau" again
+
+
+@pytest.mark.parametrize("engine", ["python", pytest.param("c", marks=needs_compiler)])
+def test_energy_conserving_steps_start_from_the_accepted_state(engine: str) -> None:
+    """Berzeri-Shabana pendulum, 4 elements, fixed h = 1e-5 s over 0.05 s: Newton stops after
+    one iteration, so the last residual is evaluated before the last increment. Each step must
+    take U(q_n) of the state it accepted, not that of the last iterate: the energy then stays
+    within 1e-10 of max T (measured 7e-12 and 1.3e-11, Python and C; it drifted
+    by 5.8e-10, and by 1.35e-6 over 20 s on 64 elements)."""
+    system, _ = cases.berzeri_pendulum(4)
+    options = DynamicOptions(
+        integrator="energy-conserving",
+        time_step=1e-5,
+        end_time=0.05,
+        adaptive=False,
+        every=100,
+        engine=engine,
+    )
+    result = run_dynamic(system, options)
+    assert result.ok, result.message
+    assert result.stats.newton_iterations < 1.2 * result.stats.steps  # one iteration a step
+    total, kinetic = result.energy["total"], result.energy["kinetic"]
+    assert np.abs(total - total[0]).max() < 1e-10 * kinetic.max()

@@ -226,7 +226,7 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
  *   r = 2 [ (2/h^2) M (q1 - q0 - h v0) + g - Q_applied(t + h/2) ],
  *   g_e = grad U(m) + c W d,  c = (U(e1) - U(e0) - grad U(m).d) / (d.W d),  W = M_e,
  *   dg_e/de1 = H(m)/2 + c W + W d (x) (grad U(e1) - grad U(m) - H(m) d/2 - 2 c W d) / (d.W d).
- * The element energies at q1 stay in energy1 for model_accept_energy. */
+ * energy1 holds the element energies at q1 (those of the last iterate). */
 static void model_energy_residual(Stepper *s, const double *q0, const double *v0,
                                   const double *q1, double t, double h, double *r,
                                   double *matrix)
@@ -312,13 +312,12 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
     }
 }
 
-/* The candidate's element energies become the start of the next step. */
+/* The element energies of the accepted state (s->q, committed) start the next step: those in
+ * energy1 were taken at the last residual, before Newton's last increment (as in
+ * EnergyConserving.accept). */
 static void model_accept_energy(Stepper *s)
 {
-    Model *m = s->model;
-    double *swap = m->energy0;
-    m->energy0 = m->energy1;
-    m->energy1 = swap;
+    element_energies(s->model, s->q, s->model->energy0);
 }
 
 /* Kinetic energy, potential (elastic + gravity) and elastic energy of (q, v). The gravity

@@ -141,6 +141,7 @@ class EnergyConserving(Stepper):
             return Attempt(False, reason=reason)
         v1 = 2.0 * (q1 - q0) / h - v0
         self.candidate = (q1, v1, (v1 - v0) / h, getattr(self.problem, "last_energy", None))
+        self.candidate_time = t + h
         error = None
         if self.options.adaptive:
             local = self.local_error.estimate(t, h, q0, q1)
@@ -149,6 +150,13 @@ class EnergyConserving(Stepper):
 
     def accept(self) -> None:
         self.q, self.v, self.average, energy = self.candidate
+        # The next step's discrete gradient starts from the element energies of the accepted
+        # q1. Those of the last residual were taken before Newton's last increment, up to the
+        # tolerance away: U was off by about force x tolerance every step (measured: 4.5e-9 of
+        # max T over 2e4 steps of 1e-5 s, Berzeri pendulum, 1 iteration a step).
+        strain_energies = getattr(self.problem, "strain_energies", None)
+        if strain_energies is not None:
+            energy = strain_energies(self.q, self.candidate_time)
         if energy is not None:
             self.problem.accept_energy(energy)
         if self.options.adaptive:

@@ -275,9 +275,14 @@ class AncfProblem:
             )
         return g, matrix, energy1
 
+    def strain_energies(self, q: np.ndarray, t: float) -> np.ndarray:
+        """Element strain energies at a state: an energy-conserving step starts from those of
+        the state it accepted (not those of its last Newton iterate, see EnergyConserving)."""
+        return self.element_energy(self._element_states(q, t))
+
     def start_energy(self, q: np.ndarray, t: float) -> None:
         """Element strain energies at the start of the first energy-conserving step."""
-        self._element_energy0 = self.element_energy(self._element_states(q, t))
+        self._element_energy0 = self.strain_energies(q, t)
 
     def accept_energy(self, energy1: np.ndarray) -> None:
         self._element_energy0 = energy1
