@@ -255,12 +255,41 @@ def cantilever(
     return system, system.model.beam("beam")
 
 
-def chain(elements: int, element_length: float = KERNEL_ELEMENT_LENGTH) -> System:
+def chain(
+    elements: int,
+    element_length: float = KERNEL_ELEMENT_LENGTH,
+    formulation: Formulation = DEFAULT_MODEL,
+) -> System:
     """The paper pendulum with `elements` elements of `element_length` each (N = 4: the paper's
     1.8 m), built here because a scene holds at most 10,000 elements per beam."""
-    model = Model(gravity=(0.0, -GRAVITY))
+    model = Model(formulation=formulation, gravity=(0.0, -GRAVITY))
     beam = model.add_beam(
         PAPER.beam("beam", (0.0, 0.0), (element_length * elements, 0.0), elements)
     )
     model.add_joint(Joint("pin", beam.start_point))
     return System(model)
+
+
+def soft_chain(
+    beams: int = 3,
+    elements: int = 8,
+    formulation: Formulation = DEFAULT_MODEL,
+    *,
+    beam_length: float = BERZERI_LENGTH,
+    backend: str = "auto",
+) -> System:
+    """A chain of `beams` very soft beams of Berzeri & Shabana's material (E = 0.7 MPa), each
+    `beam_length` long with `elements` elements, laid end to end along x: the first pinned at
+    the origin, each joined to the next by a revolute, released from rest under gravity. No scene
+    describes it (scenes/berzeri_pendulum.toml is one such beam)."""
+    model = Model(formulation=formulation, gravity=(0.0, -GRAVITY))
+    previous = None
+    for k in range(beams):
+        start, end = (k * beam_length, 0.0), ((k + 1) * beam_length, 0.0)
+        beam = model.add_beam(BERZERI.beam(f"link{k + 1}", start, end, elements))
+        if previous is None:
+            model.add_joint(Joint("pin", beam.start_point))
+        else:
+            model.add_joint(Joint("revolute", previous.end_point, beam.start_point))
+        previous = beam
+    return System(model, backend)

@@ -90,12 +90,15 @@ EXUDYN_DEFAULT_NEWTON = ExudynSettings(relative_tolerance=1e-8, absolute_toleran
 
 @dataclass
 class ExudynModel:
-    """An assembled Exudyn system with its tip sensor (the container must stay alive)."""
+    """An assembled Exudyn system with its tip sensor (the container must stay alive), and with
+    `states`, a sensor pair (coordinates, their rates) per node and the pin's reaction sensor."""
 
     container: Any
     mbs: Any
     tip_sensor: int
     coordinates: int
+    node_sensors: tuple[tuple[int, int], ...] = ()
+    pin_sensors: tuple[int, ...] = ()
 
 
 @dataclass
@@ -111,6 +114,9 @@ class ExudynRun:
     time: np.ndarray
     tip: np.ndarray
     message: str = ""
+    displacements: np.ndarray | None = None  # (samples, coordinates): q - q_reference
+    rates: np.ndarray | None = None  # (samples, coordinates)
+    pin_force: np.ndarray | None = None  # (samples, 2): the pin's constraint forces (N)
 
 
 def version() -> str:
@@ -127,9 +133,15 @@ def build(
     beams: tuple[CableBeam, ...],
     gravity: tuple[float, float],
     revolutes: tuple[tuple[int, int], ...] = (),
+    *,
+    initial_rates: np.ndarray | None = None,
+    states: bool = False,
 ) -> ExudynModel:
     """Beams of ANCFCable2D elements; beam 0 pinned at its start; revolute (a, b) joins the
-    end of beam a to the start of beam b; the tip sensor is the end of the last beam."""
+    end of beam a to the start of beam b; the tip sensor is the end of the last beam.
+    initial_rates: (nodes, 4) initial [x', y', slope x', slope y'] of every node, beams in
+    order (default: at rest). states: also store every node's coordinates and rates and the
+    pin's reaction forces at the output times (for energies and pin forces)."""
     container = exu.SystemContainer()
     mbs = container.AddSystem()
     ground = mbs.AddNode(items.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
@@ -139,10 +151,14 @@ def build(
         length = float(np.linalg.norm(end - start))
         tangent = (end - start) / length
         le = length / beam.elements
+        first = sum(b.elements + 1 for b in beams[: len(ends)])
         nodes = [
             mbs.AddNode(
                 items.NodePoint2DSlope1(
-                    referenceCoordinates=[*(start + i * le * tangent), *tangent]
+                    referenceCoordinates=[*(start + i * le * tangent), *tangent],
+                    initialVelocities=[0.0] * 4
+                    if initial_rates is None
+                    else [float(v) for v in initial_rates[first + i]],
                 )
             )
             for i in range(beam.elements + 1)
@@ -163,17 +179,47 @@ def build(
             mbs.AddLoad(items.LoadMassProportional(markerNumber=marker, loadVector=[*gravity, 0.0]))
         ends.append((nodes[0], nodes[-1]))
 
-    def tie(node_a: int, node_b: int) -> None:
+    def tie(node_a: int, node_b: int) -> list[int]:
+        constraints = []
         for c in (0, 1):
             markers = [
                 mbs.AddMarker(items.MarkerNodeCoordinate(nodeNumber=n, coordinate=c))
                 for n in (node_a, node_b)
             ]
-            mbs.AddObject(items.CoordinateConstraint(markerNumbers=markers))
+            constraints.append(mbs.AddObject(items.CoordinateConstraint(markerNumbers=markers)))
+        return constraints
 
-    tie(ground, ends[0][0])  # pin: x, y of the first node fixed, slope free
+    pin = tie(ground, ends[0][0])  # pin: x, y of the first node fixed, slope free
     for a, b in revolutes:
         tie(ends[a][1], ends[b][0])
+    node_sensors, pin_sensors = [], []
+    if states:
+
+        def stored(**what: Any) -> int:
+            return mbs.AddSensor(items.SensorNode(storeInternal=True, writeToFile=False, **what))
+
+        for start, end in ends:
+            for node in range(start, end + 1):
+                node_sensors.append(
+                    tuple(
+                        stored(nodeNumber=node, outputVariableType=kind)
+                        for kind in (
+                            exu.OutputVariableType.Coordinates,
+                            exu.OutputVariableType.Coordinates_t,
+                        )
+                    )
+                )
+        pin_sensors = [
+            mbs.AddSensor(
+                items.SensorObject(
+                    objectNumber=c,
+                    outputVariableType=exu.OutputVariableType.Force,
+                    storeInternal=True,
+                    writeToFile=False,
+                )
+            )
+            for c in pin
+        ]
     sensor = mbs.AddSensor(
         items.SensorNode(
             nodeNumber=ends[-1][1],
@@ -184,7 +230,7 @@ def build(
     )
     mbs.Assemble()
     coordinates = sum(4 * (b.elements + 1) for b in beams)
-    return ExudynModel(container, mbs, sensor, coordinates)
+    return ExudynModel(container, mbs, sensor, coordinates, tuple(node_sensors), tuple(pin_sensors))
 
 
 def simulation_settings(
@@ -242,6 +288,17 @@ def solve(
     reached = float(it.currentTime)
     if ok and reached < end_time * (1 - 1e-9):
         ok, message = False, f"stopped at t = {reached:g} s"
+    displacements = rates = pin_force = None
+    if model.node_sensors:
+        samples = len(data)
+
+        def series(sensor: int) -> np.ndarray:
+            values = np.asarray(mbs.GetSensorStoredData(sensor))
+            return values[:samples, 1:] if values.ndim == 2 else np.zeros((samples, 0))
+
+        displacements = np.hstack([series(a) for a, _ in model.node_sensors])
+        rates = np.hstack([series(b) for _, b in model.node_sensors])
+        pin_force = np.hstack([series(p)[:, :1] for p in model.pin_sensors])
     return ExudynRun(
         wall=wall,
         ok=ok,
@@ -252,4 +309,7 @@ def solve(
         time=data[:, 0].copy(),
         tip=data[:, 1:3].copy(),
         message=message or console.getvalue().strip()[-300:],
+        displacements=displacements,
+        rates=rates,
+        pin_force=pin_force,
     )

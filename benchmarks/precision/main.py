@@ -49,8 +49,13 @@ from ..machine import available_cpus, cpu_name, git_state, load_average
 from .checks import Checks, cli_timing, formulation_check, newton_check, overhead_check, stall_demo
 from .reference import REFERENCE_STEP, REFERENCE_TOLERANCE, Reference, reference
 from .runs import NEWTON_TOLERANCE, OUTPUT_INTERVAL, SPECTRAL_RADIUS
+from .scaling import QUICK_SIZES, SIZES
+from .scaling import measure as measure_scaling
+from .scaling import table as scaling_table
 from .scenes import DEFAULT_SCENES, FORMULATION, PEER_MISSING, SCENES, Scene, peer
 from .sweep import (
+    ADAPTIVE_LARGEST_STEP,
+    ERROR_TOLERANCES,
     QUICK_STEPS,
     SLOW_REPEATS,
     SLOW_SECONDS,
@@ -60,7 +65,7 @@ from .sweep import (
     measure,
     points_of,
 )
-from .tables import plot, ratios, table
+from .tables import plot, ratios, table, targets
 
 RESULTS_DIR = REPO_ROOT / "benchmarks" / "results"
 
@@ -101,8 +106,13 @@ def method_notes(scenes: list[Scene], refs: dict[str, Reference], repeats: int) 
         "two CoordinateConstraints (x, y of node 0 to ground), the revolute two "
         "CoordinateConstraints between the coincident nodes (Lagrange multipliers, index 3); ours "
         "eliminates the same coordinates.",
-        f"- ours: generalized-alpha rho_inf = {SPECTRAL_RADIUS} (Chung-Hulbert), energy-conserving "
-        "(midpoint + discrete gradient), rk4 only below 0.8 x its stability limit 2.785/omega_max "
+        f"- ours: generalized-alpha rho_inf = {SPECTRAL_RADIUS} (Arnold & Bruls: equilibrium at "
+        "t_n+1), energy-conserving (midpoint + element-wise discrete gradient), at fixed steps and "
+        "with error control (adaptive = true) over error_tolerance "
+        f"{', '.join(f'{t:g}' for t in ERROR_TOLERANCES)} with time_step = {ADAPTIVE_LARGEST_STEP:g} s "
+        "the first and largest step (err=...); generalized-alpha with modified Newton (a "
+        "factorization kept while it converges fast, Hairer's test) at fixed steps and with error "
+        "control; rk4 only below 0.8 x its stability limit 2.785/omega_max "
         "(omega_max from the dense eigenproblem at the initial state), adaptive-explicit "
         "(Dormand-Prince 5(4), Python loop) at the listed tolerances; Newton: full, increment test "
         f"{NEWTON_TOLERANCE:g} relative to the state (DynamicOptions defaults); kernels backend "
@@ -144,6 +154,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-cli", action="store_true", help="skip the CLI timing")
     parser.add_argument("--no-stall-demo", action="store_true", help="skip the stall demo")
     parser.add_argument("--refresh-reference", action="store_true", help="recompute references")
+    parser.add_argument(
+        "--no-scaling", action="store_true", help="skip the cost per element and step table"
+    )
     args = parser.parse_args(argv)
     command = "python " + shlex.join([os.path.relpath(sys.argv[0], REPO_ROOT), *sys.argv[1:]])
     warnings.simplefilter("ignore", DeprecationWarning)
@@ -171,6 +184,10 @@ def main(argv: list[str] | None = None) -> int:
     if peer is not None and not args.quick and not args.no_stall_demo:
         print("[stall demo]", flush=True)
         stall_demo(checks)
+    scaling = []
+    if not args.no_scaling:
+        print("[scaling]", flush=True)
+        scaling = measure_scaling(QUICK_SIZES if args.quick else SIZES, repeats)
     if not args.quick and not args.no_cli:
         print("[cli]", flush=True)
         cli_timing(checks)
@@ -181,6 +198,22 @@ def main(argv: list[str] | None = None) -> int:
     suffix = "_quick" if args.quick else ""
     lines = header(command, load_start) + method_notes(scenes, refs, repeats)
     lines += ["", "## Checks", ""] + [f"- {line}" for line in checks.lines]
+    lines += ["", "## Targets of issue 12: our time / Exudyn's at equal tip error", ""]
+    lines += [
+        "Both times interpolated (log-log) along the work-precision fronts of our curve and of "
+        "Exudyn's generalized-alpha; * = an upper bound (see below). 'our best curve': the fastest "
+        "of our curves at that error; 'GA error control': the defaults' scheme.",
+        "",
+        *targets(points, keys),
+    ]
+    if scaling:
+        lines += ["", "## Cost per element and step", "", *scaling_table(scaling), ""]
+        lines.append(
+            "benchmarks.cases.chain(N): the paper's element N times, engineering + reissner on "
+            "both sides, generalized-alpha rho_inf 0.9 at a fixed h = 1 ms (Exudyn with its "
+            "modified Newton and the benchmark's tolerances), falling from rest; (wall(k steps) - "
+            "wall(2 steps)) / (k - 2), medians of the repeats (benchmarks/precision/scaling.py)."
+        )
     lines += ["", "## Results", "", *table(points)]
     for scene in scenes:
         lines += ["", f"### {scene.title}: our time / Exudyn's at equal error", ""]
@@ -192,6 +225,10 @@ def main(argv: list[str] | None = None) -> int:
     raw = {
         "command": command,
         "checks": checks.data,
+        "scaling": [
+            {"elements": r["elements"], **{k: vars(v) for k, v in r.items() if k != "elements"}}
+            for r in scaling
+        ],
         "points": [
             {
                 "scene": p.scene,

@@ -52,9 +52,11 @@ def run_ours(
     spectral_radius: float = SPECTRAL_RADIUS,
     tip_velocity: bool = False,
     error_tolerance: float | None = None,
+    newton: str = "full",
 ) -> Measurement:
     """Build (untimed) and run our model once: fixed steps, or with error_tolerance the
-    error-controlled scheme (adaptive-explicit always controls its step)."""
+    error-controlled scheme (adaptive-explicit always controls its step; `step` is then the
+    first and largest step); newton: "full" or "modified"."""
     system, probes = build_ours(scene, backend)
     if every is None:
         every = max(1, round(OUTPUT_INTERVAL / step))
@@ -72,6 +74,7 @@ def run_ours(
         tolerance=tolerance,
         spectral_radius=spectral_radius,
         every=every,
+        newton=newton,
         **kwargs,
     )
     gc.collect()

@@ -44,13 +44,6 @@ class Scene:
     def elements(self) -> int:
         return sum(b.elements for b in self.model.beams)
 
-    def revolutes(self, model: Model) -> tuple[tuple[int, int], ...]:
-        """(a, b): a revolute joins the end of beam a to the start of beam b."""
-        index = {b.name: i for i, b in enumerate(model.beams)}
-        return tuple(
-            (index[j.at.beam], index[j.other.beam]) for j in model.joints if j.type == "revolute"
-        )
-
     def spec(self) -> dict[str, Any]:
         """What the scene is, for the reference cache's key."""
         model = self.model
@@ -61,7 +54,7 @@ class Scene:
             "title": self.title,
             "beams": beams,
             "end_time": self.end_time,
-            "revolutes": self.revolutes(model),
+            "revolutes": revolutes(model),
             "gravity": model.gravity,
             "adaptive_tolerances": self.adaptive_tolerances,
             "formulation": dataclasses.asdict(FORMULATION),
@@ -95,8 +88,14 @@ SCENES = {
         1.0,
         adaptive_tolerances=(1e-3, 1e-5, 1e-7),
     ),
+    "pendulum64": Scene(
+        "pendulum64",
+        "paper pendulum, 64 elements",
+        lambda backend: paper_pendulum(64, formulation=FORMULATION, backend=backend)[0],
+        2.0,
+    ),
 }
-DEFAULT_SCENES = ("pendulum4", "pendulum16", "double", "berzeri")
+DEFAULT_SCENES = ("pendulum4", "pendulum16", "double", "berzeri", "pendulum64")
 
 
 def build_ours(scene: Scene, backend: str = "c") -> tuple[System, tuple[Probe, ...]]:
@@ -106,9 +105,18 @@ def build_ours(scene: Scene, backend: str = "c") -> tuple[System, tuple[Probe, .
     return system, (Probe("tip", "position", tip), Probe("tip_velocity", "velocity", tip))
 
 
-def build_exudyn(scene: Scene) -> Any:
-    """The same model in Exudyn: ANCFCable2D beams, the pin and the revolutes."""
-    model = scene.model
+def revolutes(model: Model) -> tuple[tuple[int, int], ...]:
+    """(a, b): a revolute joins the end of beam a to the start of beam b."""
+    index = {b.name: i for i, b in enumerate(model.beams)}
+    return tuple(
+        (index[j.at.beam], index[j.other.beam]) for j in model.joints if j.type == "revolute"
+    )
+
+
+def exudyn_of(model: Model, initial_rates: Any = None, states: bool = False) -> Any:
+    """A model in Exudyn: ANCFCable2D beams, the pin and the revolutes (its first beam pinned
+    at its start, revolutes joining beams end to start); initial_rates and states as in
+    exudyn_peer.build."""
     first = model.joints[0]
     assert first.type == "pin" and first.at == model.beams[0].start_point, first
     beams = tuple(
@@ -117,11 +125,24 @@ def build_exudyn(scene: Scene) -> Any:
         )
         for b in model.beams
     )
-    return peer.build(beams, model.gravity, scene.revolutes(model))
+    return peer.build(
+        beams, model.gravity, revolutes(model), initial_rates=initial_rates, states=states
+    )
+
+
+def build_exudyn(scene: Scene) -> Any:
+    """The same model in Exudyn: ANCFCable2D beams, the pin and the revolutes."""
+    return exudyn_of(scene.model)
 
 
 def exudyn_settings(scene: Scene, **changes: Any) -> Any:
     """The benchmark's Exudyn settings; the faster linear solver for the size (measured)."""
-    coordinates = sum(4 * (b.elements + 1) for b in scene.model.beams)
+    return settings_for(scene.model, **changes)
+
+
+def settings_for(model: Model, **changes: Any) -> Any:
+    """The benchmark's Exudyn settings for a model: EXUdense up to 24 coordinates, else
+    EigenSparse (measured faster there)."""
+    coordinates = sum(4 * (b.elements + 1) for b in model.beams)
     solver = "EXUdense" if coordinates <= 24 else "EigenSparse"
     return dataclasses.replace(peer.ExudynSettings(linear_solver=solver), **changes)

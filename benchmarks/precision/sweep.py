@@ -15,6 +15,16 @@ from .scenes import Scene, build_ours, peer
 
 STEPS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5)  # 6.25e-5: to bracket 1e-5 m
 QUICK_STEPS = (4e-3, 1e-3, 2.5e-4)
+# Error control (generalized-alpha and energy-conserving, adaptive = true): the swept
+# error_tolerance, and the first and largest step (the largest swept fixed step).
+ERROR_TOLERANCES = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)
+QUICK_ERROR_TOLERANCES = (1e-3, 1e-4, 1e-5)
+ADAPTIVE_LARGEST_STEP = STEPS[0]
+ERROR_CONTROL_CURVES = {
+    ("generalized-alpha", "full"): "ours GA error control",
+    ("energy-conserving", "full"): "ours EC error control",
+    ("generalized-alpha", "modified"): "ours GA error control, modified Newton",
+}
 RK4_STABILITY = 2.785
 RK4_SAFETY = 0.8
 RK4_MAX_STEPS = 600_000
@@ -85,12 +95,18 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
         step: float,
         *,
         tolerance: float | None = None,
+        error_tolerance: float | None = None,
+        newton: str = "full",
         backend: str = "c",
         engine: str = "c",
         curve: str | None = None,
         note: str = "",
     ) -> None:
         setting = f"h={step:g}" if tolerance is None else f"tol={tolerance:g}"
+        if error_tolerance is not None:
+            setting = f"err={error_tolerance:g}"
+        if newton != "full":
+            setting += f", {newton} Newton"
         out.append(
             Point(
                 scene.key,
@@ -110,6 +126,8 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
                     backend=backend,
                     engine=engine,
                     every=None if tolerance is None else 10,
+                    error_tolerance=error_tolerance,
+                    newton=newton,
                 ),
                 curve or f"ours {integrator}",
                 repeats=repeats,
@@ -120,6 +138,7 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
     for h in steps:
         ours("generalized-alpha", h)
         ours("energy-conserving", h)
+        ours("generalized-alpha", h, newton="modified", curve="ours GA modified Newton")
         if peer is not None:
             out.append(
                 Point(
@@ -136,6 +155,15 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
                     "Exudyn generalized-alpha",
                     repeats=repeats,
                 )
+            )
+    for (integrator, newton), curve in ERROR_CONTROL_CURVES.items():
+        for tol in QUICK_ERROR_TOLERANCES if quick else ERROR_TOLERANCES:
+            ours(
+                integrator,
+                ADAPTIVE_LARGEST_STEP,
+                error_tolerance=tol,
+                newton=newton,
+                curve=curve,
             )
     if quick:
         return out

@@ -141,24 +141,85 @@ def ratios(points: list[Point], scene: str) -> list[str]:
         )
     headers = ["our setting", "our error [m]", "our wall [s]", "Exudyn wall at that error [s]"]
     lines += [*pipe_table([*headers, "ours / Exudyn"], rows), ""]
-    curves: dict[str, list[Point]] = {}
-    for p in mine:
-        if p.usable:
-            curves.setdefault(p.curve, []).append(p)
-    exu_at = {e: front.time_at(e) for e in (1e-3, 1e-5)}
     rows = []
-    for name, ps in curves.items():
-        f = Front.of(ps)
+    for name, at in curve_ratios(points, scene).items():
         cells = [name]
-        for e in (1e-3, 1e-5):
-            t, flat = f.time_at(e)
-            t_exu, flat_exu = exu_at[e]
-            r = t / t_exu if math.isfinite(t) and math.isfinite(t_exu) else math.nan
-            cells += [_cell(t, flat), _cell(r, flat or flat_exu, ".3f")]
+        for e in ERRORS:
+            t, r, flat = at[e]
+            cells += [_cell(t, flat), _cell(r, flat, ".3f")]
         rows.append(cells)
     ratio = "ours / Exudyn"
     headers = ["curve", "wall at 1e-3 m [s]", ratio, "wall at 1e-5 m [s]", ratio]
     return lines + pipe_table(headers, rows)
+
+
+ERRORS = (1e-3, 1e-5)  # m: the tip errors at which the times are compared
+# Issue 12: at least 8x faster at 1e-3 m and 4x at 1e-5 m; 3x on the 64-element pendulum.
+TARGETS = {"pendulum64": (1 / 3, 1 / 3)}
+DEFAULT_TARGET = (1 / 8, 1 / 4)
+
+
+def curve_ratios(
+    points: list[Point], scene: str
+) -> dict[str, dict[float, tuple[float, float, bool]]]:
+    """For each of our curves of a scene: {error: (our wall, ours / Exudyn's, flat)}, both
+    times interpolated along the fronts; flat: one of them is an upper bound (see Front)."""
+    mine = [p for p in points if p.scene == scene and p.usable]
+    exu = [p for p in mine if p.code == "exudyn"]
+    if not exu:
+        return {}
+    exu_at = {e: Front.of(exu).time_at(e) for e in ERRORS}
+    curves: dict[str, list[Point]] = {}
+    for p in mine:
+        if p.code == "ours":
+            curves.setdefault(p.curve, []).append(p)
+    out = {}
+    for name, ps in curves.items():
+        f = Front.of(ps)
+        out[name] = {}
+        for e in ERRORS:
+            t, flat = f.time_at(e)
+            t_exu, flat_exu = exu_at[e]
+            r = t / t_exu if math.isfinite(t) and math.isfinite(t_exu) else math.nan
+            out[name][e] = (t, r, flat or flat_exu)
+    return out
+
+
+def targets(points: list[Point], scenes: list[str]) -> list[str]:
+    """The speed targets of issue 12 against the best of our curves and the defaults' curve."""
+    rows = []
+    for scene in scenes:
+        ratios_of = curve_ratios(points, scene)
+        if not ratios_of:
+            continue
+        goal = TARGETS.get(scene, DEFAULT_TARGET)
+        cells = [scene]
+        verdicts = []
+        for e, target in zip(ERRORS, goal, strict=True):
+            finite = {c: at[e] for c, at in ratios_of.items() if math.isfinite(at[e][1])}
+            best = min(finite, key=lambda c: finite[c][1]) if finite else None
+            ga = ratios_of.get("ours GA error control", {}).get(e, (math.nan, math.nan, False))
+            if best is None:
+                cells += [f"<= {target:.3f}", "n/a", "n/a", _cell(ga[1], ga[2], ".3f")]
+                verdicts.append("n/a")
+                continue
+            _, r, flat = finite[best]
+            cells += [f"<= {target:.3f}", best, _cell(r, flat, ".3f"), _cell(ga[1], ga[2], ".3f")]
+            verdicts.append("holds" if r <= target else "does not hold")
+        rows.append([*cells, " / ".join(verdicts)])
+    headers = [
+        "scene",
+        "target at 1e-3 m",
+        "our best curve",
+        "ours / Exudyn",
+        "GA error control",
+        "target at 1e-5 m",
+        "our best curve",
+        "ours / Exudyn",
+        "GA error control",
+        "verdict (1e-3 / 1e-5 m)",
+    ]
+    return pipe_table(headers, rows)
 
 
 def plot(points: list[Point], scene: Scene, ref: Reference, folder: Path, suffix: str) -> str:
