@@ -36,6 +36,10 @@ STEPPER_PATTERN = "stepper_{module}.c"
 #: Gauss points per element: (axial, bending). Full integrates the Green-Lagrange axial energy
 #: (degree 8 in Y) exactly; reduced uses 3 axial points, the fewest that leave no hourglass mode.
 QUADRATURE_POINTS = {"full": (5, 3), "reduced": (3, 3)}
+#: Gauss points per element where the runtime reports section fields (strain, curvature, N,
+#: M): the 2-point rule, Y = (3 -+ sqrt 3)/6, where a cubic element's curvature, hence M, is
+#: superconvergent (Barlow points); the manifest passes their abscissae to the runtime.
+FIELD_POINTS = 2
 
 FLOATING_FRAME_MODULE = "floating_frame"
 FLOATING_FRAME_VARIANTS = ("linear", "stiffened")

@@ -1,8 +1,9 @@
 """``manifest.json``: the only way the contract (:mod:`.contract`) reaches the runtime.
 
 The runtime reads from it the model options in documented order with their slugs, the
-module-name pattern, the common module, the stepper file pattern, the floating-frame module with
-its variants and mode limit, the versions and what every shipped module holds.
+module-name pattern, the common module, the stepper file pattern, the points of an element where
+section fields are reported, the floating-frame module with its variants and mode limit, the
+versions and what every shipped module holds.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from .contract import (
     AXIAL_SLUG,
     BENDING_SLUG,
     COMMON_MODULE,
+    FIELD_POINTS,
     FLOATING_FRAME_MODULE,
     FLOATING_FRAME_VARIANTS,
     GENERATOR_VERSION,
@@ -25,6 +27,7 @@ from .contract import (
     STEPPER_PATTERN,
 )
 from .program import ModuleSpec
+from .symbolic.element import gauss_rule
 
 FILE_NAME = "manifest.json"
 
@@ -38,6 +41,8 @@ def render_manifest(modules: list[ModuleSpec]) -> str:
         "module_pattern": MODULE_PATTERN,
         "common_module": COMMON_MODULE,
         "stepper_pattern": STEPPER_PATTERN,
+        # Y = x/l of the points where the runtime reports section fields (contract.FIELD_POINTS)
+        "field_points": [float(y) for y in gauss_rule(FIELD_POINTS).points],
         "floating_frame": {
             "module": FLOATING_FRAME_MODULE,
             "variants": list(FLOATING_FRAME_VARIANTS),

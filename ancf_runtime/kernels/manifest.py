@@ -1,7 +1,7 @@
 """The generated manifest: the one carrier of what the generator decided and the runtime shares.
 
 Element options (axial, bending, quadrature) with their module slugs, the kernel ABI, the
-generator version and the shipped modules come from ``generated/manifest.json``; the runtime
+generator version, the shipped modules and the points where section fields are reported come from ``generated/manifest.json``; the runtime
 reads them here and nowhere else.
 """
 
@@ -44,6 +44,12 @@ def variant_module_name(axial: str, bending: str, quadrature: str) -> str:
 def common_module() -> str:
     """The formulation-independent kernel module (mass, gravity, loads, kinematics)."""
     return manifest()["common_module"]
+
+
+def field_points() -> tuple[float, ...]:
+    """Y = x/l of the points of every element where section fields are reported: the 2-point
+    Gauss rule, where a cubic element's curvature and bending moment are most accurate."""
+    return tuple(manifest()["field_points"])
 
 
 def stepper_file(module_name: str) -> str:
