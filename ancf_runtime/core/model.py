@@ -178,12 +178,14 @@ class Rotation:
 @dataclass(frozen=True)
 class Joint:
     """A linear joint. `pin` and `clamp` fix a beam point to the ground; `revolute` and
-    `weld` connect two beam points (position; weld also the slope, at its reference angle)."""
+    `weld` connect two beam points (position; weld also the slope, at its reference angle).
+    name: labels its reactions (default: joint<i>, i its index in the model)."""
 
     type: str
     at: Point
     other: Point | None = None
     rotation: Rotation | None = None
+    name: str | None = None
 
     def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
@@ -267,8 +269,14 @@ class Model:
         for point in (joint.at, joint.other):
             if point is not None:
                 self.check_point(point, f"{joint.type} joint")
+        if joint.name is not None and joint.name in self.joint_names():
+            raise ValueError(f"duplicate joint name {joint.name!r}")
         self.joints.append(joint)
         return joint
+
+    def joint_names(self) -> list[str]:
+        """The label of every joint in model order: its name, else joint<i>."""
+        return [j.name or f"joint{i}" for i, j in enumerate(self.joints)]
 
     def add_load(self, load: Load) -> Load:
         self.check_point(load.at, f"{load.type} load")

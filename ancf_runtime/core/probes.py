@@ -58,7 +58,8 @@ class Probe:
         return PROBE_TYPES[self.type][1]
 
 
-def _chunks(n_samples: int, per_sample: int):
+def sample_chunks(n_samples: int, per_sample: int):
+    """Slices of the samples, so that one kernel call gets at most about 131,000 rows."""
     step = max(1, _MAX_ROWS // max(per_sample, 1))
     for start in range(0, n_samples, step):
         yield slice(start, min(start + step, n_samples))
@@ -125,7 +126,7 @@ def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, 
     n_samples, ne = len(q), system.n_elements
     result = {name: np.zeros(n_samples) for name in ("kinetic", "axial", "bending", "gravity")}
     gx, gy = system.model.gravity
-    for chunk in _chunks(n_samples, ne):
+    for chunk in sample_chunks(n_samples, ne):
         m = chunk.stop - chunk.start
         rows = np.ascontiguousarray(q[chunk][:, system.element_dofs].reshape(m * ne, N_DOF))
         length, density, area = (

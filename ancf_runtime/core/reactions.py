@@ -73,7 +73,8 @@ def balance(
 def ground_reactions(
     system: System, time: np.ndarray, q: np.ndarray, dynamic: bool, static_factor: bool
 ) -> dict:
-    """Force (and clamp moment) that the ground applies at each pin and clamp, per sample.
+    """Force (and clamp moment) that the ground applies at each pin and clamp, per sample:
+    joint name (Model.joint_names) -> [Fx, Fy] (N) of a pin, [Fx, Fy, M] (N, N, N m) of a clamp.
 
     The constraint forces C^T lambda balance M q'' + Q_elastic - Q_applied; lambda is found by
     least squares over all joint equations, then read off at the grounded joints.
@@ -91,16 +92,17 @@ def ground_reactions(
         normal, (C @ balance(system, time, q, dynamic, static_factor).T), rcond=None
     )[0].T
     out = {}
+    names = system.model.joint_names()
     for j in grounded:
         joint_rows = [r for r, row in enumerate(rows) if row.joint == j]
         joint = system.model.joints[j]
         if joint.type != "clamp":
-            out[f"joint{j}"] = multipliers[:, joint_rows[:2]]
+            out[names[j]] = multipliers[:, joint_rows[:2]]
             continue
         slope = point_states(system, q, joint.at)[:, 2:]
         slope_force = sum(
             multipliers[:, [r]] * rows[r].slope_direction[None, :] for r in joint_rows[2:]
         )
         moment = slope[:, 0] * slope_force[:, 1] - slope[:, 1] * slope_force[:, 0]  # r' x force
-        out[f"joint{j}"] = np.c_[multipliers[:, joint_rows[:2]], moment]
+        out[names[j]] = np.c_[multipliers[:, joint_rows[:2]], moment]
     return out

@@ -8,7 +8,6 @@ reduced matrices keep the sparsity of the chain. Element loops are vectorized ke
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,11 +98,17 @@ class System:
     def locate(self, point: Point) -> Location:
         """Element and Y of a beam point (an interior node is Y = 0 of the element after it)."""
         self.model.check_point(point, "point")
-        beam = self.model.beam(point.beam)
+        elements, positions = self.locate_arc(point.beam, np.array([point.arc_length]))
+        return Location(int(elements[0]), float(positions[0]))
+
+    def locate_arc(self, beam_name: str, arc_length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Elements and Y of many arc lengths (m) along one beam, vectorized; see locate."""
+        beam = self.model.beam(beam_name)
         le = beam.length / beam.elements
-        s = min(max(point.arc_length, 0.0), beam.length)
-        k = min(math.floor(s / le), beam.elements - 1)
-        return Location(self.beam_first_element[beam.name] + k, min(max(s / le - k, 0.0), 1.0))
+        s = np.clip(np.asarray(arc_length, float), 0.0, beam.length)
+        k = np.minimum(np.floor(s / le).astype(np.intp), beam.elements - 1)
+        positions = np.clip(s / le - k, 0.0, 1.0)
+        return self.beam_first_element[beam.name] + k, positions
 
     def shape_rows(self, location: Location) -> tuple[np.ndarray, np.ndarray]:
         """S(Y) and S'(Y) (2x8 each) of a location, evaluated by the point_state kernel."""

@@ -7,6 +7,10 @@ text of every such header, found as the compiler finds it: next to the including
 in the include directory (passed as ``-I``). A source without such includes keeps the key it
 always had. The library is written to a temporary name and renamed into place, so concurrent
 processes can compile the same kernel.
+
+Every compile is announced to the observers (:func:`observe`) before it starts and its time
+is added to :func:`compile_seconds`, so that a run can say "compiling kernels (first run)..."
+and report the compile time apart from its analysis.
 """
 
 from __future__ import annotations
@@ -20,7 +24,10 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Sequence
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
@@ -32,6 +39,26 @@ _QUOTED_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILI
 
 class CompilerUnavailable(RuntimeError):
     """No working C compiler: callers fall back to the NumPy kernels."""
+
+
+_OBSERVERS: list[Callable[[str], None]] = []
+_SECONDS = [0.0]  # compile time of this process
+_LOCK = threading.Lock()
+
+
+@contextmanager
+def observe(callback: Callable[[str], None]) -> Iterator[None]:
+    """Call `callback(source file name)` before each compile that starts inside the block."""
+    _OBSERVERS.append(callback)
+    try:
+        yield
+    finally:
+        _OBSERVERS.remove(callback)
+
+
+def compile_seconds() -> float:
+    """Wall time (s) this process has spent compiling C sources (cache hits cost nothing)."""
+    return _SECONDS[0]
 
 
 @cache
@@ -111,6 +138,22 @@ def compile_library(
     target = target_dir / f"{source_path.stem}.so"
     if target.exists():
         return target
+    for callback in list(_OBSERVERS):
+        callback(source_path.name)
+    started = time.perf_counter()
+    try:
+        _compile(source_path, flags, include_dir, target)
+    finally:
+        with _LOCK:
+            _SECONDS[0] += time.perf_counter() - started
+    return target
+
+
+def _compile(
+    source_path: Path, flags: tuple[str, ...], include_dir: Path | None, target: Path
+) -> None:
+    """Compile into a temporary name in the target's folder, then rename it into place."""
+    target_dir = target.parent
     target_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(suffix=".so", dir=target_dir)
     os.close(fd)
@@ -137,7 +180,6 @@ def compile_library(
     finally:
         if os.path.exists(tmp_name):
             os.unlink(tmp_name)
-    return target
 
 
 def load_library(source_path: Path, include_dir: Path | None = None) -> ctypes.CDLL:

@@ -77,8 +77,22 @@ class Kernel:
             self.impl(*arrays)
 
 
+_WARNED: set[str] = set()
+
+
+def warn_once(message: str, stacklevel: int = 2) -> None:
+    """A UserWarning that this process shows once, however many modules hit the same cause."""
+    if message not in _WARNED:
+        _WARNED.add(message)
+        warnings.warn(message, stacklevel=stacklevel + 1)
+
+
 class KernelModule:
-    """The kernels of one generated module, as attributes (``module.elastic_force(...)``)."""
+    """The kernels of one generated module, as attributes (``module.elastic_force(...)``).
+
+    backend: "c" or "numpy", what runs; numpy_reason: why NumPy runs ("" on C): the backend
+    asked for, or the reason the C library could not be built.
+    """
 
     def __init__(self, name: str, folder: Path, backend: str) -> None:
         if backend not in BACKENDS:
@@ -89,6 +103,7 @@ class KernelModule:
         self.variant = python.VARIANT
         self.operation_counts = python.OPERATION_COUNTS
         library = None
+        self.numpy_reason = "the NumPy backend was asked for" if backend == "numpy" else ""
         if backend in ("auto", "c"):
             try:
                 library = compiler.load_library(folder / f"{name}.c")
@@ -97,9 +112,8 @@ class KernelModule:
                     raise KernelUnavailable(
                         f"the C backend is unavailable: {error}", setting="backend"
                     ) from error
-                warnings.warn(
-                    f"C kernels unavailable ({error}); using the NumPy backend", stacklevel=3
-                )
+                self.numpy_reason = f"C kernels unavailable: {error}"
+                warn_once(f"{self.numpy_reason}; using the NumPy backend", stacklevel=3)
         self.backend = "c" if library is not None else "numpy"
         if library is not None:
             abi = getattr(library, f"ancf_{name}_abi_version")()

@@ -55,12 +55,18 @@ class Library:
         return self.layout[group].index(name)
 
 
+def build_stepper(source: Path) -> Path:
+    """The compiled library of a stepper source (from the kernel cache, compiled if absent);
+    raises compiler.CompilerUnavailable."""
+    # the stepper includes stepper_core.h from CENGINE_DIR
+    return compiler.compile_library(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
+
+
 @cache
 def _compiled(source: Path) -> ctypes.CDLL | str:
     """The loaded library, or why it does not compile (remembered: no retry per run)."""
-    try:  # the stepper includes stepper_core.h from CENGINE_DIR
-        path = compiler.compile_library(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
-        return ctypes.CDLL(str(path))
+    try:
+        return ctypes.CDLL(str(build_stepper(source)))
     except (compiler.CompilerUnavailable, OSError) as error:
         return f"the C stepper {source.name} is unavailable: {error}"
 
@@ -125,7 +131,8 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
     if options.integrator not in ("generalized-alpha", "energy-conserving", "rk4"):
         return None, f"integrator {options.integrator!r} has no C stepper"
     if system.backend != "c":
-        return None, "the element kernels run on the NumPy backend (no C compiler)"
+        reason = system.common.numpy_reason or "the NumPy backend runs"
+        return None, f"the element kernels run on NumPy ({reason})"
     if len(system.groups) != 1:
         return None, (
             f"the beams use {len(system.groups)} element formulations; a C stepper holds one"
