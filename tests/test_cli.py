@@ -86,7 +86,8 @@ def pendulum(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
 def test_pendulum_exits_ok_and_writes_its_files(pendulum) -> None:
     done, out = pendulum
     assert done.returncode == 0, done.stderr
-    assert done.stderr == ""  # not a terminal: no progress bar, nothing else
+    # not a terminal, and shorter than a log line's interval: nothing but the first run's note
+    assert all(line.startswith("ancf: compiling kernels") for line in done.stderr.splitlines())
     assert "ok" in done.stdout
     names = {p.name for p in out.iterdir()}
     expected = {"result.npz", "energy.csv", "summary.json"}

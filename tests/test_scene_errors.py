@@ -275,16 +275,26 @@ def test_out_folder_is_a_file(tmp_path: Path, capsys) -> None:
         [],
         ["explode"],
         ["run"],
-        ["run", "scenes/paper_pendulum.toml"],
+        ["run", "scenes/paper_pendulum.toml", "--progress", "fast"],
         ["check", "x.toml", "--backend", "cuda"],
+        ["compile", "--jobs", "0"],
     ],
-    ids=["nothing", "unknown-command", "no-scene", "no-out", "bad-backend"],
+    ids=["nothing", "unknown-command", "no-scene", "bad-progress", "bad-backend", "no-jobs"],
 )
 def test_bad_arguments(argv: list[str], capsys) -> None:
     code = cli.main(argv)
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and err.startswith("ancf: error:"), err
+    assert "ancf ancf" not in err
+
+
+def test_ancf_alone_names_the_commands(capsys) -> None:
+    assert cli.main([]) == 2
+    err = capsys.readouterr().err
+    assert all(name in err for name in cli.COMMANDS) and "(see `ancf --help`)" in err
+    assert cli.main(["run"]) == 2
+    assert "(see `ancf run --help`)" in capsys.readouterr().err
 
 
 def test_help_and_version(capsys) -> None:

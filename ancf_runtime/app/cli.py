@@ -1,8 +1,11 @@
-"""The `ancf` command: run a scene into a results folder, or check a scene.
+"""The `ancf` command: run a scene into a results folder, check a scene, run a sweep, compile
+the shipped kernels, print the scene JSON Schema.
 
-    ancf run scenes/paper_pendulum.toml --out results/pendulum
+    ancf run scenes/paper_pendulum.toml                    # into out/paper_pendulum
     ancf check scenes/paper_pendulum.toml --set beams.arm.elements=8
     ancf sweep scenes/sweeps/paper_pendulum_E.toml --out results/sweep_E
+    ancf compile                                           # once, after installing
+    ancf schema > scene.schema.json
 
 Exit codes: 0 ok, 2 a bad scene or bad arguments (one line on stderr), 3 a simulation that
 failed (its partial results are written and summary.json says "failed"). Imports stay light:
@@ -19,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import __version__
+from .progress import MODES
 from .scene import SceneError, build_system, load_scene
 
 if TYPE_CHECKING:
@@ -26,6 +30,7 @@ if TYPE_CHECKING:
     from .scene import Scene
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED = 0, 2, 3
+COMMANDS = ("run", "check", "sweep", "compile", "schema")
 FAILURES_SHOWN = 5  # failed sweep cases listed on stderr
 
 
@@ -37,13 +42,16 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad argument in one line instead of usage + exit."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        raise _UsageError(f"{message} (see `ancf {self.prog.split()[-1]} --help`)")
+        raise _UsageError(f"{message} (see `{self.prog} --help`)")
+
+
+PROGRESS_HELP = "progress on stderr: a bar on a terminal, a line every few seconds in a log (auto)"
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="ancf", description="Planar ANCF flexible-beam simulator.")
     parser.add_argument("--version", action="version", version=f"ancf {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    commands = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     run_command = commands.add_parser("run", help="run a scene and write its results")
     check_command = commands.add_parser("check", help="validate a scene and describe its model")
     for sub in (run_command, check_command):
@@ -56,11 +64,13 @@ def _parser() -> argparse.ArgumentParser:
             help="override a scene value, e.g. solver.time_step=5e-4 or beams.arm.elements=8",
         )
         sub.add_argument("--backend", choices=("auto", "c", "numpy"), help="kernel backend")
-    run_command.add_argument("--out", type=Path, required=True, help="results folder (created)")
+    run_command.add_argument(
+        "--out", type=Path, help="results folder, created (default: out/<scene file name>)"
+    )
     run_command.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     run_command.add_argument("--animate", action="store_true", help="also write animation.gif")
     run_command.add_argument(
-        "--quiet", action="store_true", help="no progress bar and no report line"
+        "--vtk", action="store_true", help="also write a ParaView time series in OUT/vtk/"
     )
     sweep_command = commands.add_parser("sweep", help="run a parameter sweep over a scene")
     sweep_command.add_argument("sweep", type=Path, help="the sweep file (TOML)")
@@ -74,32 +84,63 @@ def _parser() -> argparse.ArgumentParser:
     sweep_command.add_argument(
         "--summary-only", action="store_true", help="only the table: no result folder per case"
     )
-    sweep_command.add_argument(
-        "--quiet", action="store_true", help="no progress bar and no report line"
+    for sub in (run_command, sweep_command):
+        sub.add_argument("--progress", choices=MODES, default="auto", help=PROGRESS_HELP)
+        sub.add_argument(
+            "--quiet", action="store_true", help="no progress and no report line (--progress none)"
+        )
+    compile_command = commands.add_parser(
+        "compile", help="compile the shipped C kernels and steppers into the cache (once)"
     )
+    compile_command.add_argument(
+        "--jobs", type=int, metavar="N", help="compilers at a time (default: the cores)"
+    )
+    schema_command = commands.add_parser(
+        "schema", help="print the JSON Schema of scene files (for editors)"
+    )
+    schema_command.add_argument("--out", type=Path, help="write it to this file instead")
     return parser
 
 
-def _warn_one_line(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"ancf: warning: {' '.join(str(message).split())}", file=sys.stderr)
+class _OncePerMessage:
+    """warnings.showwarning for the command line: one line each, every message once."""
+
+    def __init__(self) -> None:
+        self.seen: set[str] = set()
+
+    def __call__(self, message, category, filename, lineno, file=None, line=None) -> None:
+        text = " ".join(str(message).split())
+        if text not in self.seen:
+            self.seen.add(text)
+            print(f"ancf: warning: {text}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `ancf` console script; returns the exit code."""
+    parser = _parser()
     try:
-        args = _parser().parse_args(argv)
+        args = parser.parse_args(argv)
     except _UsageError as error:
         print(f"ancf: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SystemExit as exit_:  # --help and --version
         return int(exit_.code or 0)
+    if args.command is None:  # `ancf` alone
+        commands = ", ".join(COMMANDS[:-1]) + f" or {COMMANDS[-1]}"
+        print(f"ancf: error: give a command: {commands} (see `ancf --help`)", file=sys.stderr)
+        return EXIT_BAD_INPUT
     with warnings.catch_warnings():
-        warnings.showwarning = _warn_one_line
+        warnings.simplefilter("default")
+        warnings.showwarning = _OncePerMessage()
         try:
             if args.command == "check":
                 return check(args.scene, args.set, args.backend)
             if args.command == "sweep":
                 return sweep(args)
+            if args.command == "compile":
+                return compile_kernels(args.jobs)
+            if args.command == "schema":
+                return schema(args.out)
             return run(args)
         except SceneError as error:
             print(f"ancf: error: {error}", file=sys.stderr)
@@ -107,19 +148,30 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # ---------------------------------------------------------------------------- run
+def default_out(scene_path: Path) -> Path:
+    """out/<scene file name without .toml>, in the working directory."""
+    return Path("out") / scene_path.stem
+
+
 def _command(args: argparse.Namespace) -> list[str]:
-    """The command line that replays this run."""
-    return ["ancf", "run", str(args.scene), *(f"--set={s}" for s in args.set)]
+    """The command line that replays this run (in summary.json, with the working directory)."""
+    command = ["ancf", "run", str(args.scene), "--out", str(args.out)]
+    command += [f"--set={s}" for s in args.set]
+    command += ["--backend", args.backend] if args.backend else []
+    flags = (("--no-plots", args.no_plots), ("--animate", args.animate), ("--vtk", args.vtk))
+    return command + [flag for flag, on in flags if on]
 
 
 def run(args: argparse.Namespace) -> int:
-    """`ancf run`: the pipeline into --out; returns the exit code."""
+    """`ancf run`: the pipeline into --out (default out/<scene name>); returns the exit code."""
     from .pipeline import execute, prepare_folder
     from .progress import Progress
 
     started = time.perf_counter()
     scene = load_scene(args.scene, args.set)
+    args.out = args.out if args.out is not None else default_out(args.scene)
     prepare_folder(args.out)
+    progress = Progress(sys.stderr, mode="none" if args.quiet else args.progress)
     try:
         outcome = execute(
             scene,
@@ -127,9 +179,11 @@ def run(args: argparse.Namespace) -> int:
             out=args.out,
             plots=scene.output.plots and not args.no_plots,
             animate=args.animate or scene.output.animate,
-            progress=Progress(sys.stderr, enabled=not args.quiet),
+            progress=progress,
             command=_command(args),
             started=started,
+            vtk=args.vtk,
+            note=progress.note,
         )
     except OSError as error:
         print(f"ancf: error: cannot write the results into {args.out}: {error}", file=sys.stderr)
@@ -144,11 +198,17 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _report(scene: Scene, result: Result, seconds: float, folder: Path, files: list[str]) -> str:
+    from .output import VTK_FOLDER
+
     steps = result.stats.steps
     what = {"dynamic": f"{steps} steps", "static": f"{steps} load steps"}.get(
         scene.analysis, f"{len(result.extra.get('frequencies_hz', []))} modes"
     )
-    return f"ancf: {scene.analysis} ({result.method}) ok: {what} in {seconds:.3g} s; {len(files)} files in {folder}"
+    series = [f for f in files if f.startswith(f"{VTK_FOLDER}/")]
+    where = f"{len(files) - len(series)} files in {folder}"
+    if series:
+        where += f", the ParaView series in {folder / VTK_FOLDER / 'result.pvd'}"
+    return f"ancf: {scene.analysis} ({result.method}) ok: {what} in {seconds:.3g} s; {where}"
 
 
 # ---------------------------------------------------------------------------- check
@@ -184,6 +244,7 @@ def sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             summary_only=args.summary_only,
             progress=not args.quiet,
+            progress_mode=args.progress,
         )
     except KeyboardInterrupt:  # a second Ctrl-C while the running cases stopped
         print(f"ancf: sweep interrupted; finished cases are kept in {args.out}", file=sys.stderr)
@@ -208,6 +269,48 @@ def sweep(args: argparse.Namespace) -> int:
             f"table {report.tables[0]}"
         )
     return EXIT_OK if report.ok == report.cases else EXIT_FAILED
+
+
+# ---------------------------------------------------------------------------- compile, schema
+def compile_kernels(jobs: int | None) -> int:
+    """`ancf compile`: the shipped kernels and steppers into the cache; 0 also without a
+    compiler (the runs then use NumPy, which this says)."""
+    from ..kernels.compiler import CompilerUnavailable
+    from .install import NUMPY_SLOWDOWN, precompile, report
+
+    if jobs is not None and jobs < 1:
+        print(f"ancf: error: --jobs must be a whole number >= 1, got {jobs}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    started = time.perf_counter()
+    try:
+        libraries = precompile(jobs)
+    except CompilerUnavailable as error:
+        print(
+            f"ancf: no C compiler, nothing compiled: {error}. Runs use the NumPy kernels "
+            f"({NUMPY_SLOWDOWN}); install a C compiler (gcc or clang) and run `ancf compile` again.",
+            file=sys.stderr,
+        )
+        return EXIT_OK
+    print("\n".join(report(libraries, time.perf_counter() - started)))
+    return EXIT_OK if all(lib.status != "failed" for lib in libraries) else EXIT_FAILED
+
+
+def schema(out: Path | None) -> int:
+    """`ancf schema`: the scene files' JSON Schema, on stdout or into a file."""
+    from .scene.jsonschema import schema_text
+
+    text = schema_text()
+    if out is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    try:
+        out.write_text(text, encoding="utf-8")
+    except OSError as error:
+        print(
+            f"ancf: error: {out}: --out: cannot write: {error.strerror or error}", file=sys.stderr
+        )
+        return EXIT_BAD_INPUT
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -1,4 +1,9 @@
-"""Result files of a run: result.npz, one CSV per probe, energy.csv and summary.json.
+"""Result files of a run: result.npz, one CSV per probe, energy.csv, summary.json and the
+ParaView series (vtk/result.pvd with one .vtu file per stored sample).
+
+result.npz holds every array of the Result (Result.arrays(): states, energies, probes,
+reactions, the fields along the beams, the solver's arrays); summary.json["result"] holds what
+load_result needs besides (the model, the probes, the statistics, every array's unit).
 
 Every file is written to a temporary name and renamed, so a reader (or a run killed half-way)
 never sees a truncated file; a failed run writes the same files with what it computed.
@@ -37,12 +42,17 @@ RESULT_FILES = (
     "modes.png",
     "animation.gif",
 )
+VTK_FOLDER = "vtk"  # the ParaView series: result.pvd and result_<sample>.vtu
 
 
 def stale_results(folder: Path) -> list[Path]:
-    """The result files of an earlier run in folder."""
+    """The result files of an earlier run in folder (its ParaView series included)."""
     known = [folder / name for name in RESULT_FILES if (folder / name).is_file()]
-    return known + sorted(p for p in folder.glob("probe_*.csv") if p.is_file())
+    series = [
+        *(folder / VTK_FOLDER).glob("result.pvd"),
+        *(folder / VTK_FOLDER).glob("result_*.vtu"),
+    ]
+    return known + sorted(p for p in [*folder.glob("probe_*.csv"), *series] if p.is_file())
 
 
 def _replace(path: Path, write) -> None:
@@ -71,16 +81,16 @@ def abscissa(result: Result) -> tuple[str, str]:
     return "t", "t [s]"
 
 
-def result_arrays(result: Result) -> dict[str, np.ndarray]:
+def result_arrays(result: Result, fields: bool = True) -> dict[str, np.ndarray]:
     """What result.npz holds: Result.arrays(), with the modal frequencies always present."""
-    arrays = result.arrays()
+    arrays = result.arrays(fields)
     if result.analysis == "modes" and "frequencies_hz" in result.extra:
         arrays["frequencies_hz"] = np.asarray(result.extra["frequencies_hz"], float)
     return arrays
 
 
-def write_npz(path: Path, result: Result) -> None:
-    arrays = result_arrays(result)
+def write_npz(path: Path, result: Result, fields: bool = True) -> None:
+    arrays = result_arrays(result, fields)
 
     def save(temporary: Path) -> None:
         with open(temporary, "wb") as handle:  # a file object: numpy would add ".npz" to a name
@@ -209,6 +219,7 @@ def summary(
         "independent_dofs": system.n if system is not None else None,
         "integrator": _method(scene, result),
         "backend": system.backend if system is not None else backend,
+        "backend_reason": system.common.numpy_reason if system is not None else "",
         "settings": {**vars(scene.options), "backend": scene.backend, **vars(scene.output)},
         "statistics": result.stats.as_dict() if result is not None else {},
         "wall_time": wall_time,
@@ -218,11 +229,13 @@ def summary(
     if result is not None and len(result.time):
         info["reached"] = float(result.time[-1])
     if result is not None:  # scalar notes of the solver, e.g. which engine ran
-        notes = {k: v for k, v in result.extra.items() if isinstance(v, (str, int, float, bool))}
+        notes = result.notes()
         if notes:
             info["notes"] = notes
     if result is not None and "frequencies_hz" in result.extra:
         info["frequencies_hz"] = [float(f) for f in np.ravel(result.extra["frequencies_hz"])]
+    if result is not None:  # what load_result needs besides result.npz
+        info["result"] = result.metadata()
     return info
 
 
@@ -238,12 +251,22 @@ def _jsonable(value: Any) -> Any:
     return str(value)
 
 
-def write_results(folder: Path, result: Result) -> list[str]:
-    """result.npz and the CSVs of a result; returns the file names written."""
+def write_results(folder: Path, result: Result, fields: bool = True) -> list[str]:
+    """result.npz (fields: with the section fields) and the CSVs of a result; returns the
+    file names written."""
     folder.mkdir(parents=True, exist_ok=True)
-    write_npz(folder / "result.npz", result)
+    write_npz(folder / "result.npz", result, fields)
     files = ["result.npz"]
     files += write_probe_csvs(folder, result)
     files += write_energy_csv(folder, result)
     files += write_modes_csv(folder, result)
     return files
+
+
+def write_vtk(folder: Path, result: Result) -> list[str]:
+    """The ParaView series in folder/vtk/; returns the file names (relative to folder)."""
+    if not len(result.time):
+        return []
+    pvd = result.to_vtk(folder / VTK_FOLDER)
+    series = [pvd, *sorted(pvd.parent.glob("result_*.vtu"))]
+    return [str(p.relative_to(folder)) for p in series]

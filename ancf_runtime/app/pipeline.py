@@ -6,12 +6,17 @@ a Python user (:func:`run_scene`). The stages are listed once, here:
 1. scene:    read and validate the TOML file (model, probes, settings)        scene.load_scene
 2. system:   assemble the model: kernels, constraint elimination, matrices    scene.build_system
 3. analysis: static, modes or dynamic (ANCF or floating frame) -> Result      analyse
-4. files:    result.npz, CSVs, summary.json, then plots                       write_files
+4. files:    result.npz, CSVs, summary.json, the VTK series, then plots       write_files
+
+load_result(folder) reads stage 4's files back into the Result that wrote them. Kernels that
+compile on first use (stages 2 and 3) are timed apart: summary.json's wall_time has "compile",
+and "setup" and "analysis" exclude it.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import time
 import warnings
@@ -20,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..kernels import compiler
 from .scene import Scene, SceneError, build_system, load_scene
 
 if TYPE_CHECKING:
@@ -104,10 +110,49 @@ class Run:
     message: str
     marks: list[float]  # start, system built, analysed (perf_counter)
     files: list[str] = field(default_factory=list)
+    compiled: list[float] = field(default_factory=lambda: [0.0, 0.0])  # s, in setup, analysis
 
     @property
     def analysis_time(self) -> float:
-        return self.marks[2] - self.marks[1]
+        """Wall time of the analysis (s), without compiling kernels."""
+        return self.marks[2] - self.marks[1] - self.compiled[1]
+
+    def wall_time(self, now: float, plot_time: float = 0.0) -> dict[str, float]:
+        """summary.json's wall_time (s): setup, compile, analysis, output, plots, total."""
+        marks = self.marks
+        return {
+            "setup": marks[1] - marks[0] - self.compiled[0],
+            "compile": sum(self.compiled),
+            "analysis": self.analysis_time,
+            "output": now - marks[2] - plot_time,
+            "plots": plot_time,
+            "total": now - marks[0],
+        }
+
+
+class CompileNotice:
+    """Calls note("compiling kernels (first run)...") once, when the first kernel compiles
+    inside any of its blocks (``with notice:``)."""
+
+    def __init__(self, note: Callable[[str], None] | None) -> None:
+        self.note, self.said = note, False
+
+    def __call__(self, source: str) -> None:
+        if self.note is not None and not self.said:
+            self.said = True
+            self.note("compiling kernels (first run; later runs load them from the cache)...")
+
+    def __enter__(self) -> None:
+        self.block = compiler.observe(self)
+        self.block.__enter__()
+
+    def __exit__(self, *exc: object) -> None:
+        self.block.__exit__(*exc)
+
+
+def announce_compiles(note: Callable[[str], None] | None) -> CompileNotice:
+    """A notice of the first compile (see CompileNotice); use it in a with statement."""
+    return CompileNotice(note)
 
 
 def write_files(
@@ -116,33 +161,30 @@ def write_files(
     command: Sequence[str],
     plots: bool,
     animate: bool,
+    vtk: bool = False,
 ) -> list[str]:
-    """Stage 4: results, summary.json, then plots (the summary is rewritten with the plots)."""
+    """Stage 4: results, the VTK series (vtk, or [output] vtk), summary.json, then plots (the
+    summary is rewritten with the plots). command: the command line that replays the run."""
     from . import output
 
-    scene, system, result, marks = run.scene, run.system, run.result, run.marks
-    files = output.write_results(folder, result) if result is not None else []
+    scene, system, result = run.scene, run.system, run.result
+    files = output.write_results(folder, result, scene.output.fields) if result is not None else []
+    if result is not None and (vtk or scene.output.vtk):
+        files += output.write_vtk(folder, result)
     files.append("summary.json")
 
     def write_summary(plot_time: float = 0.0) -> None:
-        now = time.perf_counter()
-        wall = {
-            "setup": marks[1] - marks[0],
-            "analysis": marks[2] - marks[1],
-            "output": now - marks[2] - plot_time,
-            "plots": plot_time,
-            "total": now - marks[0],
-        }
         content = output.summary(
             scene,
             system,
             result,
             status=run.status,
             message=run.message,
-            wall_time=wall,
+            wall_time=run.wall_time(time.perf_counter(), plot_time),
             files=files,
         )
         content["command"] = list(command)
+        content["working_directory"] = os.getcwd()
         output.write_summary(folder, content)
 
     write_summary()
@@ -172,17 +214,29 @@ def execute(
     progress: ProgressCallback | None = None,
     command: Sequence[str] = (),
     started: float | None = None,
+    vtk: bool = False,
+    note: Callable[[str], None] | None = None,
 ) -> Run:
     """Stages 2-4 for a loaded scene. A crash inside the analysis, or Ctrl-C, is a failed run
     (its message says why), not an exception; a bad model raises SceneError before anything
-    runs. With `out`, the files are written (also for a failed run)."""
+    runs. With `out`, the files are written (also for a failed run). note: told once when a
+    kernel compiles (the first run on a machine)."""
+    from ..core.results import RunFailedWarning
+
     marks = [time.perf_counter() if started is None else started]
-    system = build_system(scene, backend)
+    compiled = [compiler.compile_seconds()]
+    notice = announce_compiles(note)
+    with notice:
+        system = build_system(scene, backend)
     require_solver(scene)
     marks.append(time.perf_counter())
+    compiled.append(compiler.compile_seconds())
     result, status, message = None, "ok", ""
     try:
-        result = analyse(scene, system, progress)
+        with notice, warnings.catch_warnings():
+            warnings.simplefilter("ignore", RunFailedWarning)  # callers report failures
+            result = analyse(scene, system, progress)
+        result.title = scene.title
         status, message = result.status, result.message
     except SceneError:
         raise
@@ -196,9 +250,11 @@ def execute(
         if progress is not None and hasattr(progress, "close"):
             progress.close()
     marks.append(time.perf_counter())
-    run = Run(scene, system, result, status, message, marks)
+    compiled.append(compiler.compile_seconds())
+    spent = [compiled[1] - compiled[0], compiled[2] - compiled[1]]
+    run = Run(scene, system, result, status, message, marks, compiled=spent)
     if out is not None:
-        run.files = write_files(out, run, command, plots, animate)
+        run.files = write_files(out, run, command, plots, animate, vtk)
     return run
 
 
@@ -209,13 +265,17 @@ def run_scene(
     backend: str | None = None,
     out: str | Path | None = None,
     progress: ProgressCallback | None = None,
+    vtk: bool = False,
 ) -> Result:
     """Run a scene file (or a loaded Scene) from Python and return its Result.
 
     overrides: "key.path=value" strings as in ``ancf run --set``. out: also write the result
-    files there (no plots). Bad input raises SceneError; a failed simulation returns a Result
-    with status "failed" and its message.
+    files there (no plots; vtk: with the ParaView series), as ``ancf run`` writes them, so that
+    load_result(out) reads them back. Bad input raises SceneError; a failed simulation returns
+    a Result with status "failed" and its message, and warns (RunFailedWarning).
     """
+    from ..core.results import warn_if_failed
+
     if not isinstance(scene, Scene):
         scene = load_scene(scene, list(overrides))
     elif overrides:
@@ -223,7 +283,37 @@ def run_scene(
     folder = Path(out) if out is not None else None
     if folder is not None:
         prepare_folder(folder)
-    run = execute(scene, backend=backend, out=folder, progress=progress)
+    command = ["run_scene", str(scene.path), *(f"--set={s}" for s in overrides)]
+    run = execute(scene, backend=backend, out=folder, progress=progress, command=command, vtk=vtk)
     if run.result is None:
         raise RuntimeError(run.message)
+    warn_if_failed(run.result)
     return run.result
+
+
+def load_result(folder: str | Path, backend: str = "numpy") -> Result:
+    """The Result that ``ancf run`` (or run_scene with out) wrote into folder: every array of
+    result.npz, and from summary.json the model (its System is rebuilt; backend: of its
+    kernels), the probes, the status, the statistics and the solver's notes. Raises
+    FileNotFoundError or ValueError naming the file and what is missing."""
+    import numpy as np
+
+    from ..core.results import Result
+
+    folder = Path(folder)
+    summary_path, npz_path = folder / "summary.json", folder / "result.npz"
+    if not summary_path.is_file():
+        raise FileNotFoundError(f"{summary_path}: no summary.json; is {folder} a results folder?")
+    info = json.loads(summary_path.read_text(encoding="utf-8"))
+    if not npz_path.is_file():
+        stopped = f" (the run stopped before it had results: {info.get('message')})"
+        raise FileNotFoundError(
+            f"{npz_path}: no result.npz{stopped if info.get('message') else ''}"
+        )
+    if "result" not in info:
+        raise ValueError(
+            f"{summary_path}: has no 'result' entry (written by an older ancf); run the scene again"
+        )
+    with np.load(npz_path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    return Result.from_arrays(arrays, info["result"], backend)

@@ -1,4 +1,9 @@
-"""Progress on a terminal: a one-line bar for runs and a count line for sweeps."""
+"""Progress on stderr: a bar that rewrites itself on a terminal, or a line every few seconds in
+a log (CI, batch jobs, output piped to a file).
+
+Modes (``--progress``): "bar", "log", "none", and "auto", which is "bar" on a terminal and
+"log" otherwise. Notes (e.g. "compiling kernels (first run)...") print in both "bar" and "log".
+"""
 
 from __future__ import annotations
 
@@ -7,12 +12,24 @@ import time
 from collections.abc import Callable
 from typing import TextIO
 
+MODES = ("auto", "bar", "log", "none")
+LOG_SECONDS = 5.0  # a log line at most this often (and the first after this long)
+
 
 def is_tty(stream: TextIO) -> bool:
     try:
         return stream.isatty()
     except (AttributeError, ValueError):
         return False
+
+
+def resolve(mode: str, stream: TextIO) -> str:
+    """The mode that runs: "auto" is "bar" on a terminal, "log" elsewhere."""
+    if mode not in MODES:
+        raise ValueError(f"unknown progress mode {mode!r}; allowed: {', '.join(MODES)}")
+    if mode == "auto":
+        return "bar" if is_tty(stream) else "log"
+    return mode
 
 
 def duration(seconds: float) -> str:
@@ -31,19 +48,43 @@ def bar(fraction: float, width: int = 24) -> str:
 
 
 class Line:
-    """One status line that rewrites itself on a terminal (never on a log file)."""
+    """One status line: rewritten in place ("bar"), or a new line at most every
+    `interval` seconds ("log"), or nothing ("none")."""
 
-    def __init__(self, stream: TextIO, enabled: bool = True) -> None:
+    def __init__(
+        self,
+        stream: TextIO,
+        enabled: bool = True,
+        mode: str = "auto",
+        clock: Callable[[], float] | None = None,
+        interval: float | None = None,
+    ) -> None:
         self.stream = stream
-        self.enabled = enabled and is_tty(stream)
+        self.mode = resolve(mode, stream) if enabled else "none"
+        self.enabled = self.mode != "none"
+        self.clock = clock or time.perf_counter
+        self.interval = LOG_SECONDS if interval is None else interval
+        self.started = self.clock()
+        self.last_log = self.started
         self.shown = False
 
     def show(self, text: str) -> None:
+        if self.mode == "bar":
+            self.stream.write("\r" + text + "\x1b[K")
+            self.stream.flush()
+            self.shown = True
+        elif self.mode == "log" and self.clock() - self.last_log >= self.interval:
+            self.last_log = self.clock()
+            self.stream.write(f"ancf: {' '.join(text.split())}\n")
+            self.stream.flush()
+
+    def note(self, text: str) -> None:
+        """A line of its own (bar and log modes), e.g. that kernels are being compiled."""
         if not self.enabled:
             return
-        self.stream.write("\r" + text + "\x1b[K")
+        self.close()
+        self.stream.write(f"ancf: {text}\n")
         self.stream.flush()
-        self.shown = True
 
     def close(self) -> None:
         if self.shown:
@@ -53,7 +94,7 @@ class Line:
 
 
 class Progress(Line):
-    """A run's progress bar, shown once a run has taken `delay` seconds."""
+    """A run's progress: the bar once a run has taken `delay` seconds, or a log line."""
 
     def __init__(
         self,
@@ -61,11 +102,11 @@ class Progress(Line):
         enabled: bool = True,
         delay: float = 1.0,
         clock: Callable[[], float] | None = None,
+        mode: str = "auto",
+        interval: float | None = None,
     ) -> None:
-        super().__init__(stream, enabled)
-        self.clock = clock or time.perf_counter
+        super().__init__(stream, enabled, mode, clock, interval)
         self.delay = delay
-        self.started = self.clock()
 
     def __call__(self, t: float, end_time: float, steps: int) -> None:
         elapsed = self.clock() - self.started
@@ -73,28 +114,28 @@ class Progress(Line):
             return
         fraction = min(max(t / end_time, 0.0), 1.0)
         eta = elapsed * (1 - fraction) / fraction if fraction > 0 else math.inf
-        self.show(
-            f"{bar(fraction)} {100 * fraction:5.1f}%  t = {t:.4g}/{end_time:.4g} s  "
+        text = (
+            f"{100 * fraction:5.1f}%  t = {t:.4g}/{end_time:.4g} s  "
             f"{steps / elapsed:,.0f} steps/s  ETA {duration(eta)}"
         )
+        self.show(f"{bar(fraction)} {text}" if self.mode == "bar" else text)
 
 
 class SweepProgress(Line):
-    """One progress bar for a whole sweep; the ETA counts only the cases run now."""
+    """One progress line for a whole sweep; the ETA counts only the cases run now."""
 
-    def __init__(self, stream: TextIO, total: int, enabled: bool = True) -> None:
-        super().__init__(stream, enabled and total > 0)
+    def __init__(
+        self, stream: TextIO, total: int, enabled: bool = True, mode: str = "auto"
+    ) -> None:
+        super().__init__(stream, enabled and total > 0, mode)
         self.total = total
-        self.started = time.perf_counter()
         self.first: int | None = None  # cases done at the first update: skipped or refused
 
     def update(self, done: int, failed: int) -> None:
         if not self.enabled:
             return
         self.first = done if self.first is None else self.first
-        elapsed, ran = time.perf_counter() - self.started, done - self.first
+        elapsed, ran = self.clock() - self.started, done - self.first
         eta = elapsed * (self.total - done) / ran if ran > 0 else math.inf
-        self.show(
-            f"{bar(done / self.total)} {done}/{self.total} cases"
-            f"{f', {failed} failed' if failed else ''}  ETA {duration(eta)}"
-        )
+        text = f"{done}/{self.total} cases{f', {failed} failed' if failed else ''}  ETA {duration(eta)}"
+        self.show(f"{bar(done / self.total)} {text}" if self.mode == "bar" else f"sweep: {text}")

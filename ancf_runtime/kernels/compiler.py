@@ -124,6 +124,15 @@ def cache_key(
     return digest.hexdigest()[:24]
 
 
+def library_path(
+    source_path: Path, flags: tuple[str, ...] = CFLAGS, include_dir: Path | None = None
+) -> Path:
+    """Where the cache keeps (or will keep) the library of a C source; compiles nothing."""
+    source = source_path.read_text()
+    key = cache_key(source, flags, included_headers(source_path, include_dir, source))
+    return cache_dir() / "c" / key / f"{source_path.stem}.so"
+
+
 def compile_library(
     source_path: Path, flags: tuple[str, ...] = CFLAGS, include_dir: Path | None = None
 ) -> Path:
@@ -132,10 +141,7 @@ def compile_library(
     include_dir: where its quoted includes are, besides its own folder (passed as -I); the
     text of every included header is part of the cache key.
     """
-    source = source_path.read_text()
-    key = cache_key(source, flags, included_headers(source_path, include_dir, source))
-    target_dir = cache_dir() / "c" / key
-    target = target_dir / f"{source_path.stem}.so"
+    target = library_path(source_path, flags, include_dir)
     if target.exists():
         return target
     for callback in list(_OBSERVERS):

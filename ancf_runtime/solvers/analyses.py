@@ -9,7 +9,7 @@ result = run_modes(system, modes=6)
 from __future__ import annotations
 
 from ..core.probes import Probe
-from ..core.results import Result, SolverStats, build_result
+from ..core.results import Result, SolverStats, build_result, warn_if_failed
 from ..core.system import System
 from .dynamics import run_dynamic
 from .settings import DynamicOptions, ModalOptions, StaticOptions
@@ -31,7 +31,8 @@ def run_static(
     probes: tuple[Probe, ...] = (),
     **settings: float,
 ) -> Result:
-    """Static equilibrium under the full loads, by Newton with adaptive load stepping.
+    """Static equilibrium under the full loads, by Newton with adaptive load stepping; a
+    failure returns a failed Result and warns (RunFailedWarning).
 
     options, or its fields as keywords (load_steps, tolerance, max_iterations, min_increment).
     """
@@ -52,7 +53,7 @@ def run_static(
             if hasattr(solution.stats, k)
         }
     )
-    return build_result(
+    result = build_result(
         "static",
         system,
         solution.load_factor,
@@ -64,6 +65,8 @@ def run_static(
         message=solution.message,
         method="newton-load-stepping",
     )
+    warn_if_failed(result)
+    return result
 
 
 def run_modes(

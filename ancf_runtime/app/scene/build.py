@@ -122,7 +122,7 @@ def _rotation(table: Table) -> Rotation:
     return Rotation(profile, omega, ramp)
 
 
-def _joint(table: Table, model: Model) -> Joint:
+def _joint(table: Table, model: Model, names: set[str]) -> Joint:
     kind = table.choice("type", JOINT_TYPES, what="joint type")
     if kind in ("revolute", "weld"):
         if table.has("at"):
@@ -158,8 +158,9 @@ def _joint(table: Table, model: Model) -> Joint:
                 "rotation", f"only a clamp can have a prescribed rotation, not a {kind}"
             )
         rotation = _rotation(table.table("rotation", "joints.rotation"))
+    name = read_name(table, names, "joint") if table.has("name") else None
     try:
-        return Joint(kind, a, other, rotation)
+        return Joint(kind, a, other, rotation, name)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 
@@ -192,8 +193,9 @@ def read_model(root: Table) -> Model:
     names: set[str] = set()
     for table in root.tables("beams", "beams", required=True):
         model.add_beam(_beam(table, names))
+    joint_names: set[str] = set()
     for table in root.tables("joints", "joints"):
-        model.add_joint(_joint(table, model))
+        model.add_joint(_joint(table, model, joint_names))
     for table in root.tables("loads", "loads"):
         model.add_load(_load(table, model))
     initial = root.table("initial", "initial")

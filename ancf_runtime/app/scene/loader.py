@@ -25,7 +25,7 @@ from ...solvers.settings import OPTIONS_OF_ANALYSIS, AnalysisOptions, DynamicOpt
 from .build import read_floating_frame, read_model, read_probe
 from .errors import SceneError
 from .overrides import apply_override
-from .schema import ANALYSES, BACKENDS, scene_fields
+from .schema import ANALYSES, BACKENDS, COLOR_BY, scene_fields
 from .tables import Table
 
 if TYPE_CHECKING:  # the runtime's heavier modules load only when a system is built
@@ -41,6 +41,10 @@ class OutputSettings:
     animate: bool = False
     snapshots: int = 6
     frames: int = 100
+    fields: bool = True  # the section fields along the beams in result.npz
+    vtk: bool = False  # a ParaView time series in vtk/
+    scale: float = 1.0  # deformation magnification of shapes.png and the animation
+    color_by: str = "time"  # shapes.png: instants by time, or beams by a field
 
 
 @dataclass
@@ -118,6 +122,10 @@ def _output(root: Table) -> OutputSettings:
         animate=o.boolean("animate", d.animate),
         snapshots=o.integer("snapshots", d.snapshots, minimum=1, maximum=50),
         frames=o.integer("frames", d.frames, minimum=2, maximum=2000),
+        fields=o.boolean("fields", d.fields),
+        vtk=o.boolean("vtk", d.vtk),
+        scale=o.number("scale", d.scale, positive=True),
+        color_by=o.choice("color_by", COLOR_BY, d.color_by, "colouring"),
     )
 
 

@@ -1,7 +1,9 @@
-"""The scene format's tables and keys: what each table may hold (docs/scene-format.md).
+"""The scene format's tables and keys: what each table may hold (docs/scene-format.md), and
+the type of every key (TYPES), from which app.scene.jsonschema writes the JSON Schema.
 
 The [solver] keys are the fields of the analyses' settings (solvers.settings), so the scene
-and the solvers share one definition of every setting.
+and the solvers share one definition of every setting; their types come from the settings'
+metadata.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from ...core.model import (
     QUADRATURES,
     ROTATION_PROFILES,
 )
+from ...core.quantities import FIELD_ALIASES
 from ...kernels import BACKENDS
 from ...solvers.settings import ANALYSES, OPTIONS_OF_ANALYSIS
 
@@ -28,6 +31,7 @@ __all__ = [
     "BACKENDS",
     "BEAM_FORMULATIONS",
     "BENDING_MODELS",
+    "COLOR_BY",
     "JOINT_TYPES",
     "KEYS",
     "LOAD_TYPES",
@@ -43,6 +47,7 @@ __all__ = [
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
 BEAM_FORMULATIONS = ("ancf", "floating-frame")
 PROBE_TYPES = tuple(probes.PROBE_TYPES)
+COLOR_BY = ("time", *FIELD_ALIASES)  # [output] color_by: instants by time, or a field
 
 
 def scene_fields(options_class: type) -> list:
@@ -83,11 +88,117 @@ KEYS: dict[str, tuple[str, ...]] = {
         "modes",
         "stiffening",
     ),
-    "joints": ("type", "at", "between", "rotation"),
+    "joints": ("type", "at", "between", "rotation", "name"),
     "joints.rotation": ("profile", "angular_velocity", "ramp_time"),
     "loads": ("type", "at", "value", "ramp_time"),
     "initial": ("angular_velocity",),
     "solver": SOLVER_KEYS,
-    "output": ("every", "plots", "animate", "snapshots", "frames"),
+    "output": (
+        "every",
+        "plots",
+        "animate",
+        "snapshots",
+        "frames",
+        "fields",
+        "vtk",
+        "scale",
+        "color_by",
+    ),
     "probes": ("name", "type", "at", "frame"),
+}
+
+
+# The value of every key that is not a [solver] setting, as a JSON Schema fragment (with the
+# unit in the description); TABLE and TABLES name nested tables (KEYS has their keys).
+TABLE, TABLES = "table", "array of tables"
+POINT_TEXT = 'a beam point: "<beam>.start", "<beam>.end" or "<beam>@<arc length in m>"'
+POINT = {"type": "string", "pattern": r"^[A-Za-z_][A-Za-z0-9_-]*(\.start|\.end|@.+)$"}
+NAME = {"type": "string", "pattern": "^" + NAME_PATTERN.pattern + "$"}
+PAIR = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
+POSITIVE = {"type": "number", "exclusiveMinimum": 0}
+NOT_NEGATIVE = {"type": "number", "minimum": 0}
+
+
+def _enum(values: tuple[str, ...]) -> dict:
+    return {"type": "string", "enum": list(values)}
+
+
+def _integer(minimum: int, maximum: int | None = None) -> dict:
+    return {"type": "integer", "minimum": minimum, **({"maximum": maximum} if maximum else {})}
+
+
+TYPES: dict[str, dict[str, tuple[dict | str, str]]] = {  # table -> key -> (type, description)
+    "": {
+        "title": ({"type": "string"}, "written to summary.json and the plot titles"),
+        "analysis": (_enum(ANALYSES), "dynamic (time integration), static or modes"),
+        "model": (TABLE, "element formulation and gravity"),
+        "beams": (TABLES, "straight, stress-free beams (at least one)"),
+        "joints": (TABLES, "supports and connections"),
+        "loads": (TABLES, "point forces and moments"),
+        "initial": (TABLE, "initial state"),
+        "solver": (TABLE, "settings of the analysis"),
+        "output": (TABLE, "what is stored and drawn"),
+        "probes": (TABLES, "quantities to record"),
+    },
+    "model": {
+        "axial": (_enum(AXIAL_MODELS), "axial strain model"),
+        "bending": (_enum(BENDING_MODELS), "curvature model"),
+        "quadrature": (_enum(QUADRATURES), "Gauss rule of the element"),
+        "gravity": (PAIR, "[gx, gy] in m/s^2"),
+    },
+    "beams": {
+        "name": (NAME, "unique among the beams"),
+        "start": (PAIR, "[x, y] in m"),
+        "end": (PAIR, "[x, y] in m"),
+        "elements": (_integer(1, MAX_ELEMENTS), "equal elements along the beam"),
+        "density": (POSITIVE, "kg/m^3"),
+        "youngs_modulus": (POSITIVE, "Pa"),
+        "area": (POSITIVE, "m^2"),
+        "second_moment": (POSITIVE, "second moment of area, m^4"),
+        "formulation": (_enum(BEAM_FORMULATIONS), "ANCF, or the floating-frame comparison model"),
+        "modes": (_integer(1, 6), "floating frame only: modes of the beam"),
+        "stiffening": ({"type": "boolean"}, "floating frame only: geometric stiffening"),
+    },
+    "joints": {
+        "type": (_enum(JOINT_TYPES), "pin and clamp hold a point; revolute and weld join two"),
+        "at": (POINT, f"pin and clamp: {POINT_TEXT}"),
+        "between": (
+            {"type": "array", "items": POINT, "minItems": 2, "maxItems": 2},
+            "revolute and weld: two points at the same place",
+        ),
+        "rotation": (TABLE, "clamp only: a prescribed angle theta(t)"),
+        "name": (NAME, "labels the joint's reactions (default joint<i>)"),
+    },
+    "joints.rotation": {
+        "profile": (_enum(ROTATION_PROFILES), "theta = w t, or the spin-up of Kane et al."),
+        "angular_velocity": ({"type": "number"}, "w in rad/s"),
+        "ramp_time": (NOT_NEGATIVE, "T in s (> 0 for spin-up)"),
+    },
+    "loads": {
+        "type": (_enum(LOAD_TYPES), "a point force or a concentrated moment"),
+        "at": (POINT, POINT_TEXT),
+        "value": (
+            {"oneOf": [PAIR, {"type": "number"}]},
+            "force: [Fx, Fy] in N; moment: N m, counter-clockwise",
+        ),
+        "ramp_time": (NOT_NEGATIVE, "s: dynamic runs ramp the load up linearly"),
+    },
+    "initial": {"angular_velocity": ({"type": "number"}, "rad/s about the first pin or clamp")},
+    "output": {
+        "every": (_integer(1), "store every n-th time step"),
+        "plots": ({"type": "boolean"}, "write the PNG plots"),
+        "animate": ({"type": "boolean"}, "write animation.gif"),
+        "snapshots": (_integer(1, 50), "instants in shapes.png"),
+        "frames": (_integer(2, 2000), "frames of animation.gif at most"),
+        "fields": ({"type": "boolean"}, "store the fields along the beams in result.npz"),
+        "vtk": ({"type": "boolean"}, "write the ParaView series vtk/result.pvd"),
+        "scale": (POSITIVE, "deformation magnification of shapes.png and animation.gif"),
+        "color_by": (_enum(COLOR_BY), "shapes.png: instants by time, or the beams by a field"),
+    },
+    "probes": {
+        "name": (NAME, "unique among the probes"),
+        "type": (_enum(PROBE_TYPES), "the quantity"),
+        "at": (POINT, POINT_TEXT),
+        "frame": (POINT, "deflection only: the point whose slope is the frame"),
+    },
 }

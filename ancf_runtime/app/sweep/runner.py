@@ -24,6 +24,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, TextIO
 
+from ..pipeline import announce_compiles
 from ..progress import SweepProgress
 from ..scene import Scene, scene_from_data
 from .cases import CaseOutcome, CaseTask, init_local_worker, run_case, warm_key, warm_up_here
@@ -140,8 +141,11 @@ def run_sweep(
     summary_only: bool = False,
     progress: bool = True,
     stream: TextIO = sys.stderr,
+    progress_mode: str = "auto",
 ) -> SweepReport:
-    """Run a sweep into `out`, skipping the cases an earlier run finished; returns a report."""
+    """Run a sweep into `out`, skipping the cases an earlier run finished; returns a report.
+
+    progress_mode: "auto", "bar", "log" or "none" (app.progress); progress=False is "none"."""
     started = time.perf_counter()
     spec = load_sweep(path)
     if scheduler is not None:
@@ -166,7 +170,7 @@ def run_sweep(
         for digest, case in unique.items()
         if digest not in records
     ]
-    bar = SweepProgress(stream, len(unique), enabled=progress)
+    bar = SweepProgress(stream, len(unique), enabled=progress, mode=progress_mode)
 
     def update() -> None:
         bar.update(len(records), sum(r["status"] == "failed" for r in records.values()))
@@ -177,7 +181,8 @@ def run_sweep(
     try:
         if tasks and scheduler is None:
             # compile into the cache once, here, before the workers load from it
-            warm_up_here({warm_key(s): s for s in map(_scene_of, tasks)}.values())
+            with announce_compiles(bar.note):
+                warm_up_here({warm_key(s): s for s in map(_scene_of, tasks)}.values())
             runner = _LocalPool(tasks, workers)
         elif tasks:
             runner = _DaskCluster(tasks, scheduler, spec.path)

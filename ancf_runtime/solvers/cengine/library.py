@@ -55,11 +55,12 @@ class Library:
         return self.layout[group].index(name)
 
 
-def build_stepper(source: Path) -> Path:
-    """The compiled library of a stepper source (from the kernel cache, compiled if absent);
-    raises compiler.CompilerUnavailable."""
+def build_stepper(source: Path, compile: bool = True) -> Path:
+    """The compiled library of a stepper source, from the kernel cache, compiled if absent
+    (compile=False: only its path in the cache); raises compiler.CompilerUnavailable."""
     # the stepper includes stepper_core.h from CENGINE_DIR
-    return compiler.compile_library(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
+    build = compiler.compile_library if compile else compiler.library_path
+    return build(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
 
 
 @cache

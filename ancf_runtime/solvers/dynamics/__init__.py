@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ...core.probes import Probe
-from ...core.results import Result
+from ...core.results import Result, warn_if_failed
 from ...core.system import System
 from ..settings import DynamicOptions
 from .ancf import run_python
@@ -23,7 +23,19 @@ def run_dynamic(
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
 ) -> Result:
-    """Integrate from the initial state to options.end_time; failures return a failed Result."""
+    """Integrate from the initial state to options.end_time; a failure returns a failed Result
+    and warns (RunFailedWarning)."""
+    result = _integrate(system, options, probes, progress)
+    warn_if_failed(result)
+    return result
+
+
+def _integrate(
+    system: System,
+    options: DynamicOptions,
+    probes: tuple[Probe, ...],
+    progress: Callable[[float, float, int], None] | None,
+) -> Result:
     engine_extra = {"engine": "python"}
     if options.engine != "python":
         from .. import cengine
