@@ -7,6 +7,9 @@ model.add_joint(Joint("pin", arm.start_point))
 result = run_dynamic(System(model), DynamicOptions(end_time=2.0), (Probe("tip", "position", arm.end_point),))
 
 or a scene file: result = run_scene("scenes/paper_pendulum.toml", ["solver.end_time=0.5"])
+and back from a results folder: result = load_result("out/paper_pendulum")
+then result.plot_probes(), result.plot_shapes(scale=10, color_by="M"), result.animate("a.gif"),
+result.fields, result.to_dataframe(), result.to_xarray(), result.to_vtk("vtk")  (docs/api.md)
 
 The layers import only downward: kernels (generated code) <- core (model, system, results)
 <- solvers (static, modal, dynamic) <- floating_frame <- app (scenes, pipeline, files, CLI).
@@ -28,6 +31,9 @@ _EXPORTS = {
     "System": "core.system",
     "Probe": "core.probes",
     "Result": "core.results",
+    "RunFailedWarning": "core.results",
+    "SolverStats": "core.results",
+    "Fields": "core.fields",
     "DynamicOptions": "solvers.settings",
     "StaticOptions": "solvers.settings",
     "ModalOptions": "solvers.settings",
@@ -37,6 +43,7 @@ _EXPORTS = {
     "load_scene": "app.scene",
     "SceneError": "app.scene",
     "run_scene": "app.pipeline",
+    "load_result": "app.pipeline",
 }
 
 __all__ = sorted(_EXPORTS)

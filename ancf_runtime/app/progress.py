@@ -110,7 +110,9 @@ class Progress(Line):
 
     def __call__(self, t: float, end_time: float, steps: int) -> None:
         elapsed = self.clock() - self.started
-        if not self.enabled or elapsed < self.delay or end_time <= 0:
+        if not self.enabled or end_time <= 0 or elapsed <= 0:
+            return
+        if self.mode == "bar" and elapsed < self.delay:  # a log waits its interval instead
             return
         fraction = min(max(t / end_time, 0.0), 1.0)
         eta = elapsed * (1 - fraction) / fraction if fraction > 0 else math.inf
