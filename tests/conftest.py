@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -44,6 +46,19 @@ def has_compiler() -> bool:
 
 
 needs_compiler = pytest.mark.skipif(not has_compiler(), reason="no C compiler")
+
+
+def run_ancf(*args: str, cwd: Path = REPO, **env: str) -> subprocess.CompletedProcess:
+    """`python -m ancf_runtime.app.cli ARGS` in a subprocess from cwd, with the checkout on the
+    path and extra environment variables; its output captured."""
+    return subprocess.run(
+        [sys.executable, "-m", "ancf_runtime.app.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": str(REPO), **env},
+    )
 
 
 # ------------------------------------------------------------------------------- models

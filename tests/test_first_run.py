@@ -6,31 +6,18 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import shlex
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from conftest import REPO, needs_compiler
+from conftest import run_ancf as ancf
 
 from ancf_runtime.app import cli, install, progress
 from ancf_runtime.kernels.paths import generated_dir
 from ancf_runtime.solvers.cengine import binding
 
 SCENE = str(REPO / "scenes" / "paper_pendulum.toml")
-
-
-def ancf(*args: str, cwd: Path = REPO, **env: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "ancf_runtime.app.cli", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env={**os.environ, "PYTHONPATH": str(REPO), **env},
-    )
 
 
 def summary(folder: Path) -> dict:

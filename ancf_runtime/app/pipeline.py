@@ -283,7 +283,9 @@ def run_scene(
     folder = Path(out) if out is not None else None
     if folder is not None:
         prepare_folder(folder)
-    command = ["run_scene", str(scene.path), *(f"--set={s}" for s in overrides)]
+    command = ["ancf", "run", str(scene.path), "--out", str(folder), "--no-plots"]
+    command += [f"--set={s}" for s in overrides] + (["--backend", backend] if backend else [])
+    command += ["--vtk"] if vtk else []
     run = execute(scene, backend=backend, out=folder, progress=progress, command=command, vtk=vtk)
     if run.result is None:
         raise RuntimeError(run.message)

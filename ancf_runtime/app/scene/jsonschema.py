@@ -1,8 +1,8 @@
 """The JSON Schema of scene files, for editors that complete and check TOML (docs/scene.schema.json).
 
 Generated from the scene's own definitions, so it cannot drift from the reader: the tables and
-keys (schema.KEYS), the type of every key (schema.TYPES), and the [solver] keys from the
-settings' metadata (their choices, ranges, units and documentation). Written by
+keys (schema.KEYS), the type of every key and which are required (schema.TYPES), and the
+[solver] keys from the settings' metadata (their choices, ranges, units and documentation). Written by
 ``ancf schema --out docs/scene.schema.json``; a test checks that the committed file is current.
 Unknown keys are refused, as the reader refuses them.
 """
@@ -14,27 +14,9 @@ from dataclasses import MISSING
 from typing import Any
 
 from ...solvers.settings import OPTIONS_OF_ANALYSIS
-from .schema import BACKENDS, KEYS, TABLE, TABLES, TYPES, scene_fields
+from .schema import BACKENDS, KEYS, REQUIRED, TABLE, TABLES, TYPES, scene_fields
 
 SCHEMA_ID = "https://ancf.invalid/scene.schema.json"
-#: The keys each table must have (the reader's required keys).
-REQUIRED = {
-    "": ("beams",),
-    "beams": (
-        "name",
-        "start",
-        "end",
-        "elements",
-        "density",
-        "youngs_modulus",
-        "area",
-        "second_moment",
-    ),
-    "joints": ("type",),
-    "joints.rotation": ("profile", "angular_velocity"),
-    "loads": ("type", "at", "value"),
-    "probes": ("name", "type", "at"),
-}
 
 
 def setting_type(name: str) -> dict[str, Any]:
@@ -84,7 +66,7 @@ def table_schema(table: str) -> dict[str, Any]:
                 else setting_type(key)
             )
             continue
-        kind, description = TYPES[table][key]
+        kind, description = TYPES[table][key][:2]
         path = f"{table}.{key}" if table else key
         if kind == TABLE:
             properties[key] = {**table_schema(path), "description": description}
@@ -101,8 +83,9 @@ def table_schema(table: str) -> dict[str, Any]:
         "properties": properties,
         "additionalProperties": False,
     }
-    if REQUIRED.get(table):
-        out["required"] = list(REQUIRED[table])
+    required = [key for key, spec in TYPES.get(table, {}).items() if REQUIRED in spec[2:]]
+    if required:
+        out["required"] = required
     return out
 
 

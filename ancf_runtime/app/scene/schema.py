@@ -109,8 +109,10 @@ KEYS: dict[str, tuple[str, ...]] = {
 
 
 # The value of every key that is not a [solver] setting, as a JSON Schema fragment (with the
-# unit in the description); TABLE and TABLES name nested tables (KEYS has their keys).
+# unit in the description), and REQUIRED where the reader needs the key; TABLE and TABLES name
+# nested tables (KEYS has their keys).
 TABLE, TABLES = "table", "array of tables"
+REQUIRED = "required"
 POINT_TEXT = 'a beam point: "<beam>.start", "<beam>.end" or "<beam>@<arc length in m>"'
 POINT = {"type": "string", "pattern": r"^[A-Za-z_][A-Za-z0-9_-]*(\.start|\.end|@.+)$"}
 NAME = {"type": "string", "pattern": "^" + NAME_PATTERN.pattern + "$"}
@@ -127,12 +129,12 @@ def _integer(minimum: int, maximum: int | None = None) -> dict:
     return {"type": "integer", "minimum": minimum, **({"maximum": maximum} if maximum else {})}
 
 
-TYPES: dict[str, dict[str, tuple[dict | str, str]]] = {  # table -> key -> (type, description)
+TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, REQUIRED])
     "": {
         "title": ({"type": "string"}, "written to summary.json and the plot titles"),
         "analysis": (_enum(ANALYSES), "dynamic (time integration), static or modes"),
         "model": (TABLE, "element formulation and gravity"),
-        "beams": (TABLES, "straight, stress-free beams (at least one)"),
+        "beams": (TABLES, "straight, stress-free beams (at least one)", REQUIRED),
         "joints": (TABLES, "supports and connections"),
         "loads": (TABLES, "point forces and moments"),
         "initial": (TABLE, "initial state"),
@@ -147,20 +149,24 @@ TYPES: dict[str, dict[str, tuple[dict | str, str]]] = {  # table -> key -> (type
         "gravity": (PAIR, "[gx, gy] in m/s^2"),
     },
     "beams": {
-        "name": (NAME, "unique among the beams"),
-        "start": (PAIR, "[x, y] in m"),
-        "end": (PAIR, "[x, y] in m"),
-        "elements": (_integer(1, MAX_ELEMENTS), "equal elements along the beam"),
-        "density": (POSITIVE, "kg/m^3"),
-        "youngs_modulus": (POSITIVE, "Pa"),
-        "area": (POSITIVE, "m^2"),
-        "second_moment": (POSITIVE, "second moment of area, m^4"),
+        "name": (NAME, "unique among the beams", REQUIRED),
+        "start": (PAIR, "[x, y] in m", REQUIRED),
+        "end": (PAIR, "[x, y] in m", REQUIRED),
+        "elements": (_integer(1, MAX_ELEMENTS), "equal elements along the beam", REQUIRED),
+        "density": (POSITIVE, "kg/m^3", REQUIRED),
+        "youngs_modulus": (POSITIVE, "Pa", REQUIRED),
+        "area": (POSITIVE, "m^2", REQUIRED),
+        "second_moment": (POSITIVE, "second moment of area, m^4", REQUIRED),
         "formulation": (_enum(BEAM_FORMULATIONS), "ANCF, or the floating-frame comparison model"),
         "modes": (_integer(1, 6), "floating frame only: modes of the beam"),
         "stiffening": ({"type": "boolean"}, "floating frame only: geometric stiffening"),
     },
     "joints": {
-        "type": (_enum(JOINT_TYPES), "pin and clamp hold a point; revolute and weld join two"),
+        "type": (
+            _enum(JOINT_TYPES),
+            "pin and clamp hold a point; revolute and weld join two",
+            REQUIRED,
+        ),
         "at": (POINT, f"pin and clamp: {POINT_TEXT}"),
         "between": (
             {"type": "array", "items": POINT, "minItems": 2, "maxItems": 2},
@@ -170,16 +176,21 @@ TYPES: dict[str, dict[str, tuple[dict | str, str]]] = {  # table -> key -> (type
         "name": (NAME, "labels the joint's reactions (default joint<i>)"),
     },
     "joints.rotation": {
-        "profile": (_enum(ROTATION_PROFILES), "theta = w t, or the spin-up of Kane et al."),
-        "angular_velocity": ({"type": "number"}, "w in rad/s"),
+        "profile": (
+            _enum(ROTATION_PROFILES),
+            "theta = w t, or the spin-up of Kane et al.",
+            REQUIRED,
+        ),
+        "angular_velocity": ({"type": "number"}, "w in rad/s", REQUIRED),
         "ramp_time": (NOT_NEGATIVE, "T in s (> 0 for spin-up)"),
     },
     "loads": {
-        "type": (_enum(LOAD_TYPES), "a point force or a concentrated moment"),
-        "at": (POINT, POINT_TEXT),
+        "type": (_enum(LOAD_TYPES), "a point force or a concentrated moment", REQUIRED),
+        "at": (POINT, POINT_TEXT, REQUIRED),
         "value": (
             {"oneOf": [PAIR, {"type": "number"}]},
             "force: [Fx, Fy] in N; moment: N m, counter-clockwise",
+            REQUIRED,
         ),
         "ramp_time": (NOT_NEGATIVE, "s: dynamic runs ramp the load up linearly"),
     },
@@ -196,9 +207,9 @@ TYPES: dict[str, dict[str, tuple[dict | str, str]]] = {  # table -> key -> (type
         "color_by": (_enum(COLOR_BY), "shapes.png: instants by time, or the beams by a field"),
     },
     "probes": {
-        "name": (NAME, "unique among the probes"),
-        "type": (_enum(PROBE_TYPES), "the quantity"),
-        "at": (POINT, POINT_TEXT),
+        "name": (NAME, "unique among the probes", REQUIRED),
+        "type": (_enum(PROBE_TYPES), "the quantity", REQUIRED),
+        "at": (POINT, POINT_TEXT, REQUIRED),
         "frame": (POINT, "deflection only: the point whose slope is the frame"),
     },
 }
