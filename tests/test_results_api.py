@@ -263,3 +263,27 @@ def test_run_scene_returns_failed_results_with_a_warning(failed) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error", RunFailedWarning)
         run_scene(SCENES / "berzeri_pendulum.toml", ["solver.end_time=0.01"])  # ok: no warning
+
+
+def test_without_stored_fields_load_result_computes_them(tmp_path) -> None:
+    overrides = ["solver.end_time=0.02", "output.fields=false"]
+    result = run_scene(SCENES / "paper_pendulum.toml", overrides, out=tmp_path, vtk=True)
+    with np.load(tmp_path / "result.npz") as data:
+        assert not any(name.startswith(("gauss_", "nodal_")) for name in data.files)
+    info = json.loads((tmp_path / "summary.json").read_text())
+    assert "gauss_bending_moment" not in info["result"]["arrays"]
+    loaded = load_result(tmp_path)
+    np.testing.assert_allclose(
+        loaded.fields.gauss["normal_force"], result.fields.gauss["normal_force"]
+    )
+    assert len(list((tmp_path / "vtk").glob("result_*.vtu"))) == 21
+    run_scene(SCENES / "paper_pendulum.toml", overrides, out=tmp_path)  # no VTK this time
+    assert not list((tmp_path / "vtk").glob("result*"))  # the earlier series is gone
+
+
+def test_load_result_says_what_is_missing(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError, match=r"no summary\.json"):
+        load_result(tmp_path)
+    (tmp_path / "summary.json").write_text(json.dumps({"status": "failed", "message": "boom"}))
+    with pytest.raises(FileNotFoundError, match=r"no result\.npz .*boom"):
+        load_result(tmp_path)

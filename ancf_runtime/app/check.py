@@ -40,14 +40,14 @@ def describe(scene: Scene, system: System) -> list[str]:
             f"I = {b.second_moment:g} m^4, density {b.density:g} kg/m^3"
         )
     lines += [
-        f"joint: {j.type} at "
+        f"joint {name}: {j.type} at "
         + ", ".join(_fmt_point(p) for p in (j.at, j.other) if p)
         + (
             f", rotation {j.rotation.profile} {j.rotation.angular_velocity:g} rad/s"
             if j.rotation
             else ""
         )
-        for j in model.joints
+        for name, j in zip(model.joint_names(), model.joints, strict=True)
     ] or ["joints: none"]
     lines += [f"load: {ld.type} {ld.value} at {_fmt_point(ld.at)}" for ld in model.loads]
     lines += [f"probe {p.name}: {p.type} at {_fmt_point(p.at)}" for p in scene.probes]

@@ -201,7 +201,8 @@ def summary(
     files: list[str],
     backend: str | None = None,
 ) -> dict[str, Any]:
-    """The summary.json content of a run (also of one that failed before it had a result)."""
+    """The summary.json content of a run (also of one that failed before it had a result);
+    its "result" describes the arrays result.npz holds (with the fields if [output] fields)."""
     info: dict[str, Any] = {
         "title": scene.title,
         "scene": {"path": str(scene.path), "sha256": scene.sha256},
@@ -235,7 +236,7 @@ def summary(
     if result is not None and "frequencies_hz" in result.extra:
         info["frequencies_hz"] = [float(f) for f in np.ravel(result.extra["frequencies_hz"])]
     if result is not None:  # what load_result needs besides result.npz
-        info["result"] = result.metadata()
+        info["result"] = result.metadata(scene.output.fields)
     return info
 
 

@@ -120,8 +120,8 @@ class ResultData:
         return {k: v for k, v in self.extra.items() if isinstance(v, (str, int, float, bool))}
 
     # ------------------------------------------------------------------ storage
-    def metadata(self) -> dict[str, Any]:
-        """JSON-able description that, with arrays(), rebuilds the Result (from_arrays)."""
+    def metadata(self, fields: bool = True) -> dict[str, Any]:
+        """JSON-able description that, with arrays(fields), rebuilds the Result (from_arrays)."""
         return {
             "analysis": self.analysis,
             "status": self.status,
@@ -139,7 +139,7 @@ class ResultData:
                     "components": list(q.components),
                     "description": q.description,
                 }
-                for name, q in self.quantities().items()
+                for name, q in self.quantities(fields).items()
             },
         }
 
