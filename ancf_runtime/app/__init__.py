@@ -1,2 +1,3 @@
-"""Layer 3: files and people. Scene files, the run pipeline, output files, plots, progress,
-the command line and parameter sweeps."""
+"""Layer 4: files and people. Scene files and their JSON Schema, the run pipeline and
+load_result, output files, plots, progress, the command line, `ancf compile` and parameter
+sweeps."""
