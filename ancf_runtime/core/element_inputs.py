@@ -22,7 +22,6 @@ from .errors import ModelError
 
 if TYPE_CHECKING:
     from .model import Beam
-    from .system import System
 
 #: Inputs that are the state the caller evaluates at, not properties of the element.
 STATE_INPUTS = ("e", "ed", "position")
@@ -101,7 +100,7 @@ def group_inputs(
 
 
 def kernel_inputs(
-    system: System, group: Any, kernel: Any, rows: np.ndarray | None = None, repeat: int = 1
+    system: Any, group: Any, kernel: Any, rows: np.ndarray | None = None, repeat: int = 1
 ) -> list[np.ndarray]:
     """The per-element inputs of `kernel` (after its state inputs) for a group's elements.
 
