@@ -25,7 +25,7 @@ def test_stiff_pendulum_pulls_its_pin_like_the_rigid_compound_pendulum(adaptive:
     options = DynamicOptions(time_step=1e-3, end_time=0.8, adaptive=adaptive)
     result = run_dynamic(system, options, (Probe("tip", "position", arm.end_point),))
     assert result.ok, result.message
-    pin = result.reactions["joint0"]
+    pin = result.reactions[system.model.joint_names()[0]]
     largest = float(np.hypot(pin[:, 0], pin[:, 1]).max())
     assert largest == pytest.approx(rigid_pendulum_max_pin_force(MASS, 9.81), rel=0.01)
 

@@ -1,12 +1,14 @@
 """Layer 0: the generated kernels. Manifest, loading (NumPy or C), the C compile cache.
 
-Only the modules a model needs are loaded. Nothing here knows about beams or solvers.
+Only the modules a model needs are loaded. Nothing here knows about beams or solvers. User
+formulations (a file of energy densities) are generated, checked and cached on first use.
 """
 
 from .manifest import (
     ABI_VERSION,
     BACKENDS,
     common_module,
+    field_points,
     manifest,
     model_options,
     stepper_file,
@@ -14,19 +16,24 @@ from .manifest import (
 )
 from .modules import Kernel, KernelModule, load_common, load_module, load_variant
 from .on_demand import KernelUnavailable
+from .user_formulations import FormulationUnavailable, load_formulation, read_source
 
 __all__ = [
     "ABI_VERSION",
     "BACKENDS",
+    "FormulationUnavailable",
     "Kernel",
     "KernelModule",
     "KernelUnavailable",
     "common_module",
+    "field_points",
     "load_common",
+    "load_formulation",
     "load_module",
     "load_variant",
     "manifest",
     "model_options",
+    "read_source",
     "stepper_file",
     "variant_module_name",
 ]

@@ -8,8 +8,8 @@ result = run_modes(system, modes=6)
 
 from __future__ import annotations
 
-from ..core.probes import Probe
-from ..core.results import Result, SolverStats, build_result
+from ..core.probes import Probe, checked_probes
+from ..core.results import Result, SolverStats, build_result, warn_if_failed
 from ..core.system import System
 from .dynamics import run_dynamic
 from .settings import DynamicOptions, ModalOptions, StaticOptions
@@ -31,12 +31,14 @@ def run_static(
     probes: tuple[Probe, ...] = (),
     **settings: float,
 ) -> Result:
-    """Static equilibrium under the full loads, by Newton with adaptive load stepping.
+    """Static equilibrium under the full loads, by Newton with adaptive load stepping; a
+    failure returns a failed Result and warns (RunFailedWarning).
 
     options, or its fields as keywords (load_steps, tolerance, max_iterations, min_increment).
     """
     from .static import solve_static
 
+    probes = checked_probes(probes)
     options = options or StaticOptions(**settings)
     solution = solve_static(
         system,
@@ -52,7 +54,7 @@ def run_static(
             if hasattr(solution.stats, k)
         }
     )
-    return build_result(
+    result = build_result(
         "static",
         system,
         solution.load_factor,
@@ -64,6 +66,8 @@ def run_static(
         message=solution.message,
         method="newton-load-stepping",
     )
+    warn_if_failed(result)
+    return result
 
 
 def run_modes(
@@ -78,6 +82,7 @@ def run_modes(
 
     from .modal import solve_modes
 
+    probes = checked_probes(probes)
     options = options or ModalOptions(**settings)
     start = time.perf_counter()
     solution = solve_modes(system, modes=options.modes)
