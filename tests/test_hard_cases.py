@@ -17,9 +17,9 @@ from benchmarks.hard.tables import (
 )
 
 
-def reduced(key: str, window: float, **changes) -> cases.HardCase:
+def reduced(base: str, window: float, **changes) -> cases.HardCase:
     """A suite case over a shorter window (and, with changes, a coarser model)."""
-    return replace(cases.CASES[key], window=window, **changes)
+    return replace(cases.CASES[base], window=window, **changes)
 
 
 BERZERI16 = reduced("berzeri32", 2.5, build=cases._berzeri(16), key="berzeri16")

@@ -62,7 +62,7 @@ class HardCase:
 # ------------------------------------------------------------------------------ answers
 def pin_magnitudes(result: Result) -> np.ndarray:
     """|pin force| of every stored sample: the ground reaction of the first joint (N)."""
-    force = result.reactions["joint0"]
+    force = result.reactions[result.system.model.joint_names()[0]]
     return np.hypot(force[:, 0], force[:, 1])
 
 
@@ -149,8 +149,8 @@ CASES = {
         _pendulum(1e2),
         2.0,
         1.0,
-        0.05,
         0.01,
+        0.005,
         "max pin force / (5/2 m g)",
         PIN_FORCE,
         largest_pin_force,
@@ -162,8 +162,8 @@ CASES = {
         _pendulum(1e4),
         2.0,
         1.0,
-        0.01,
-        0.002,
+        0.001,
+        0.0005,
         "max pin force / (5/2 m g)",
         PIN_FORCE,
         largest_pin_force,
@@ -188,8 +188,8 @@ CASES = {
         _spin_up,
         20.0,
         17.0,
-        0.5,
         0.1,
+        0.05,
         "mean u1 after the ramp / rigid bar",
         rotating_bar_stretch(
             cases.KANE.mass_per_length, SPIN_SPEED, cases.KANE_LENGTH, cases.KANE.axial_stiffness
@@ -203,7 +203,7 @@ CASES = {
         _berzeri(32),
         20.0,
         3.0,
-        0.5,
+        0.1,
         0.05,
     ),
     "berzeri64": HardCase(
@@ -212,7 +212,7 @@ CASES = {
         _berzeri(64),
         20.0,
         3.0,
-        0.2,
+        0.05,
         0.02,
     ),
     "double": HardCase(
@@ -221,7 +221,7 @@ CASES = {
         _double,
         100.0,
         10.0,
-        0.2,
+        0.05,
         0.02,
     ),
     "chain": HardCase(
@@ -230,7 +230,7 @@ CASES = {
         _chain,
         10.0,
         2.0,
-        0.5,
+        0.1,
         0.05,
     ),
 }

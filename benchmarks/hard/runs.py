@@ -252,8 +252,8 @@ def stop_delay(case: HardCase, integrator: Integrator, row: Row, formulation: Fo
 
 
 # --------------------------------------------------------------------------------- Exudyn
-EXUDYN_STEPS = (1e-3, 2.5e-4, 1e-4, 2.5e-5)  # its fixed steps: 1 ms, then finer
-EXUDYN_BUDGET = 600.0  # s: a finer step whose predicted wall time is beyond this is skipped
+EXUDYN_STEPS = (1e-3, 2.5e-4, 1e-4)  # its fixed steps: 1 ms, then finer
+EXUDYN_BUDGET = 150.0  # s: a finer step whose predicted wall time is beyond this is skipped
 
 
 def exudyn_available() -> str:

@@ -53,7 +53,7 @@ EXUDYN_NOTE = (
     "formulation from its stored node coordinates and velocities, its pin force from the "
     "constraint forces of the pin. 'claims': what SolveDynamic reports. Ours beside it: the "
     "defaults on the same formulation. Exudyn's best step: the completed run with the smallest "
-    "abs(dE) of h = 1, 0.25, 0.1, 0.025 ms."
+    "abs(dE) of h = 1, 0.25, 0.1 ms (a finer step is skipped when its predicted wall time exceeds 150 s)."
 )
 
 

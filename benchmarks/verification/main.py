@@ -24,7 +24,7 @@ from .. import REPO_ROOT
 from ..machine import git_state
 from .convergence import section_elastica, section_locking, section_modes, section_rollup
 from .failures import section_failure, section_findings
-from .hard_cases import section_berzeri, section_long, section_stiff
+from .hard_cases import section_hard
 from .paper import section_paper, section_paper_energy
 from .rotation import section_spin_up, section_whirling
 from .section import Context, Section
@@ -38,9 +38,7 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
     "modes": section_modes,
     "rigid": section_rigid_limit,
     "order": section_time_order,
-    "stiff": section_stiff,
-    "berzeri": section_berzeri,
-    "long": section_long,
+    "hard": section_hard,
     "spin": section_spin_up,
     "locking": section_locking,
     "whirl": section_whirling,
@@ -49,14 +47,12 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
 }
 # Longest first, so that the workers finish together.
 COST_ORDER = (
+    "hard",
     "energy",
     "spin",
-    "stiff",
     "order",
-    "long",
     "paper",
     "whirl",
-    "berzeri",
     "rigid",
     "elastica",
     "findings",
@@ -68,7 +64,7 @@ COST_ORDER = (
 PART_TITLES = {
     "paper": "## 1. The paper reproduced",
     "elastica": "## 2. Convergence against references no one here computed",
-    "stiff": "## 3. Hard cases: numerical stability",
+    "hard": "## 3. Hard cases: numerical stability",
     "findings": "## Findings about the runtime",
 }
 
