@@ -17,7 +17,8 @@ STEPS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5)  # 6.25e-5: to bracke
 QUICK_STEPS = (4e-3, 1e-3, 2.5e-4)
 # Error control (generalized-alpha and energy-conserving, adaptive = true): the swept
 # error_tolerance, and the first and largest step (the largest swept fixed step).
-ERROR_TOLERANCES = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7)
+ERROR_TOLERANCES = (1e-3, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8)
+# (measured: a tip error of 1e-5 m on the 4-element pendulum needs an error_tolerance near 1e-8)
 QUICK_ERROR_TOLERANCES = (1e-3, 1e-4, 1e-5)
 ADAPTIVE_LARGEST_STEP = STEPS[0]
 ERROR_CONTROL_CURVES = {
