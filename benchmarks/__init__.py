@@ -11,6 +11,8 @@ The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`
     report                 docs/report.md, the verification report (the package verification/)
     work_precision         benchmarks/results/work_precision.md against Exudyn (precision/,
                            with exudyn_peer, the Exudyn side)
+    hard_cases             benchmarks/results/hard_cases.md and sections 3.1-3.3 of
+                           docs/report.md: the hard-case suite, every integrator (hard/)
     floating_frame_report  docs/floating_frame.md, the floating frame against ANCF (ffr/)
     bench_kernels          the element kernels' time per element
     bench_stepper          the C engine's time per step against the Python loop

@@ -17,6 +17,7 @@ COMMANDS = [
     "bench_stepper",
     "sweep_plot",
     "formulations",
+    "hard_cases",
 ]
 
 

@@ -67,7 +67,8 @@ SCENES = {
         "paper pendulum, 4 elements",
         lambda backend: paper_pendulum(4, formulation=FORMULATION, backend=backend)[0],
         2.0,
-        adaptive_tolerances=(1e-2, 1e-4),  # ~90 and ~140 s per run (Python loop); 1e-1 fails
+        # adaptive-explicit is not swept here: its step is held at the axial stability limit
+        # (~2e5 steps per run, 100-900 s in the Python loop: measured 2026-12-14 and -15)
     ),
     "pendulum16": Scene(
         "pendulum16",
