@@ -30,7 +30,7 @@ CHAIN = reduced("chain", 1.5)
 def test_the_defaults_complete_without_gaining_energy(case: cases.HardCase) -> None:
     """Generalized-alpha with error control: completes, and the energy never grows by more
     than 1e-3 of max T (measured: it never grows; Berzeri-Shabana 16 elements over 2.5 s
-    loses 4e-4 of max T, the chain over 1.5 s 1e-3)."""
+    loses 3.7e-4 of max T, the chain over 1.5 s 7e-5)."""
     row = runs.run_ours(case, runs.INTEGRATORS["ga"], False)
     assert row.completed, row.message
     assert row.growth <= GROWTH_TARGET
@@ -39,7 +39,7 @@ def test_the_defaults_complete_without_gaining_energy(case: cases.HardCase) -> N
 @pytest.mark.parametrize("case", [BERZERI16, CHAIN], ids=lambda c: c.key)
 def test_energy_conserving_keeps_the_energy_with_few_rejections(case: cases.HardCase) -> None:
     """The energy-conserving scheme with error control: abs(dE) < 1e-6 of max T with at most
-    5 % rejected steps (measured: below 1e-8, under 1 %)."""
+    5 % rejected steps (measured: 3e-12 and 2e-12, 0.6 % and 0.2 %)."""
     row = runs.run_ours(case, runs.INTEGRATORS["ec"], False)
     assert row.completed, row.message
     assert row.drift < DRIFT_TARGET
@@ -52,7 +52,7 @@ def test_energy_conserving_keeps_the_energy_with_few_rejections(case: cases.Hard
 )
 def test_the_defaults_give_the_pin_force_and_the_tension(key: str, window: float) -> None:
     """The pin force of the stiff pendulum against 5/2 m g, the whirling beam's tension against
-    rho A w^2 L^2 / 2: within 1 % (measured: 1.0009, 1.0035, 0.9983)."""
+    rho A w^2 L^2 / 2: within 1 % (measured: 1.0011, 1.0035, 0.9983)."""
     row = runs.run_ours(reduced(key, window), runs.INTEGRATORS["ga"], False)
     assert row.completed, row.message
     assert abs(row.answer - 1.0) < ANSWER_TARGET
