@@ -197,6 +197,49 @@ def target_table(sec: Section, suite: Suite) -> None:
     )
 
 
+def dissipation_text(sec: Section, suite: Suite) -> None:
+    """What the targets do not say: how much energy the defaults' numerical damping takes, and
+    what Exudyn's runs that claim success hold at their end."""
+    ga = [r for k in suite.cases if (r := pick(suite, k, "ga")) is not None]
+    lossy = sorted((r for r in ga if r.drift == r.drift and r.drift > 1e-3), key=lambda r: -r.drift)
+    if lossy:
+        sec.say(
+            "**What the targets do not say.** The defaults never gain energy, but rho_inf = 0.9 "
+            "damps what the step does not resolve, and over many small steps that adds up: the "
+            "defaults lose "
+            + ", ".join(
+                f"{sec.value(f'hard: GA energy loss, {r.case}', r.drift, digits=2)} of max T on "
+                f"the {CASES[r.case].title} over {fmt(r.window)} s"
+                for r in lossy
+            )
+            + ". Only the energy-conserving scheme keeps the energy of these runs (to the abs(dE) "
+            "column above), at a wall time up to "
+            + fmt(
+                max(
+                    (e.wall / r.wall for r in lossy if (e := pick(suite, r.case, "ec"))),
+                    default=float("nan"),
+                ),
+                2,
+            )
+            + " x that of the defaults."
+        )
+    silent = [
+        r
+        for r in suite.exudyn
+        if r.code == "exudyn" and r.completed and r.growth == r.growth and r.growth > 1e-2
+    ]
+    if silent:
+        sec.say(
+            "Exudyn reports success on runs whose energy grew: "
+            + ", ".join(
+                f"{CASES[r.case].title} ({r.setting}): by {fmt(r.growth, 3)} of max T, "
+                f"{fmt(r.extra.get('largest_total_energy', float('nan')), 3)} J at most"
+                for r in silent
+            )
+            + "."
+        )
+
+
 def sections_of(suite: Suite, ctx: Context) -> Section:
     """Sections 3.1-3.3 as one Section (3.2 and 3.3 are headings inside it)."""
     sec = Section(
@@ -255,6 +298,7 @@ def sections_of(suite: Suite, ctx: Context) -> Section:
             "at that step)."
         )
     target_table(sec, suite)
+    dissipation_text(sec, suite)
     return sec
 
 
