@@ -1,4 +1,4 @@
-"""The cost per element and step from 4 to 16,384 elements, ours beside Exudyn's.
+"""The cost per element and step from 4 to 8,192 elements, ours beside Exudyn's.
 
 The model is benchmarks.cases.chain(N): the paper pendulum's element (0.45 m, aluminium) N
 times, pinned at its start and falling from rest, engineering + reissner on both sides, fixed
@@ -22,7 +22,8 @@ from ancf_runtime import DynamicOptions, run_dynamic
 from ..cases import chain
 from .scenes import FORMULATION, exudyn_of, peer, settings_for
 
-SIZES = (4, 16, 64, 256, 1024, 4096, 16384)
+# The API holds at most 10,000 elements per beam (ancf_runtime refuses more): 8,192 is the largest.
+SIZES = (4, 16, 64, 256, 1024, 4096, 8192)
 QUICK_SIZES = (4, 64, 1024)
 STEP = 1e-3
 FIRST = 2  # steps of the short run, whose wall time is subtracted
