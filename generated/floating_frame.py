@@ -200,6 +200,138 @@ SIGNATURES = {
         ("tip", "output", (4,), False),
         ("jacobian", "output", (2, 7, 14), True),
     ),
+    "hamiltonian_1": (
+        ("state", "input", (2,), False),
+        ("rate", "input", (2,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (1,), False),
+        ("coupling", "input", (1,), False),
+        ("gravity_modes", "input", (1,), False),
+        ("tip_modes", "input", (1,), False),
+        ("spin", "input", (1,), False),
+        ("gravity_stiffness", "input", (1,), False),
+        ("foreshortening", "input", (1,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (2,), False),
+        ("momentum_rate", "output", (2,), False),
+        ("energy_gradient", "output", (4,), True),
+        ("momentum_jacobian", "output", (2, 4), True),
+        ("rate_jacobian", "output", (2, 4), True),
+    ),
+    "hamiltonian_2": (
+        ("state", "input", (3,), False),
+        ("rate", "input", (3,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (2,), False),
+        ("coupling", "input", (2,), False),
+        ("gravity_modes", "input", (2,), False),
+        ("tip_modes", "input", (2,), False),
+        ("spin", "input", (4,), False),
+        ("gravity_stiffness", "input", (4,), False),
+        ("foreshortening", "input", (4,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (3,), False),
+        ("momentum_rate", "output", (3,), False),
+        ("energy_gradient", "output", (6,), True),
+        ("momentum_jacobian", "output", (3, 6), True),
+        ("rate_jacobian", "output", (3, 6), True),
+    ),
+    "hamiltonian_3": (
+        ("state", "input", (4,), False),
+        ("rate", "input", (4,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (3,), False),
+        ("coupling", "input", (3,), False),
+        ("gravity_modes", "input", (3,), False),
+        ("tip_modes", "input", (3,), False),
+        ("spin", "input", (9,), False),
+        ("gravity_stiffness", "input", (9,), False),
+        ("foreshortening", "input", (9,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (4,), False),
+        ("momentum_rate", "output", (4,), False),
+        ("energy_gradient", "output", (8,), True),
+        ("momentum_jacobian", "output", (4, 8), True),
+        ("rate_jacobian", "output", (4, 8), True),
+    ),
+    "hamiltonian_4": (
+        ("state", "input", (5,), False),
+        ("rate", "input", (5,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (4,), False),
+        ("coupling", "input", (4,), False),
+        ("gravity_modes", "input", (4,), False),
+        ("tip_modes", "input", (4,), False),
+        ("spin", "input", (16,), False),
+        ("gravity_stiffness", "input", (16,), False),
+        ("foreshortening", "input", (16,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (5,), False),
+        ("momentum_rate", "output", (5,), False),
+        ("energy_gradient", "output", (10,), True),
+        ("momentum_jacobian", "output", (5, 10), True),
+        ("rate_jacobian", "output", (5, 10), True),
+    ),
+    "hamiltonian_5": (
+        ("state", "input", (6,), False),
+        ("rate", "input", (6,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (5,), False),
+        ("coupling", "input", (5,), False),
+        ("gravity_modes", "input", (5,), False),
+        ("tip_modes", "input", (5,), False),
+        ("spin", "input", (25,), False),
+        ("gravity_stiffness", "input", (25,), False),
+        ("foreshortening", "input", (25,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (6,), False),
+        ("momentum_rate", "output", (6,), False),
+        ("energy_gradient", "output", (12,), True),
+        ("momentum_jacobian", "output", (6, 12), True),
+        ("rate_jacobian", "output", (6, 12), True),
+    ),
+    "hamiltonian_6": (
+        ("state", "input", (7,), False),
+        ("rate", "input", (7,), False),
+        ("direction", "input", (2,), False),
+        ("root", "input", (2,), False),
+        ("loads", "input", (4,), False),
+        ("beam_length", "input", (), False),
+        ("rigid", "input", (3,), False),
+        ("frequencies_squared", "input", (6,), False),
+        ("coupling", "input", (6,), False),
+        ("gravity_modes", "input", (6,), False),
+        ("tip_modes", "input", (6,), False),
+        ("spin", "input", (36,), False),
+        ("gravity_stiffness", "input", (36,), False),
+        ("foreshortening", "input", (36,), False),
+        ("total_energy", "output", (1,), False),
+        ("momentum", "output", (7,), False),
+        ("momentum_rate", "output", (7,), False),
+        ("energy_gradient", "output", (14,), True),
+        ("momentum_jacobian", "output", (7, 14), True),
+        ("rate_jacobian", "output", (7, 14), True),
+    ),
 }
 
 #: kernel -> {section: operation count (SymPy count_ops)}
@@ -214,6 +346,12 @@ OPERATION_COUNTS = {
     "modal_4": {"required": 413, "jacobian": 429},
     "modal_5": {"required": 556, "jacobian": 601},
     "modal_6": {"required": 721, "jacobian": 801},
+    "hamiltonian_1": {"required": 97, "energy_gradient": 16, "momentum_jacobian": 4, "rate_jacobian": 48},
+    "hamiltonian_2": {"required": 168, "energy_gradient": 21, "momentum_jacobian": 2, "rate_jacobian": 95},
+    "hamiltonian_3": {"required": 255, "energy_gradient": 24, "momentum_jacobian": 3, "rate_jacobian": 146},
+    "hamiltonian_4": {"required": 362, "energy_gradient": 27, "momentum_jacobian": 4, "rate_jacobian": 205},
+    "hamiltonian_5": {"required": 489, "energy_gradient": 30, "momentum_jacobian": 5, "rate_jacobian": 272},
+    "hamiltonian_6": {"required": 636, "energy_gradient": 33, "momentum_jacobian": 6, "rate_jacobian": 347},
 }
 
 
@@ -3627,4 +3765,2165 @@ jacobian: (n, 2, 7, 14) [d acceleration, d rhs] / d[x, x'] (optional)
             jacobian_rows[194] = drhs6_12
             jacobian_rows[195] = drhs6_13
             jacobian[start:stop] = jacobian_rows.T.reshape(stop - start, 2, 7, 14)
+
+
+def hamiltonian_1(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 1 modes.
+
+state: (n, 2) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 2) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 1) omega_i^2 (mass-normalized modes)
+coupling: (n, 1) modal rotation coupling
+gravity_modes: (n, 1) modal transverse gravity load
+tip_modes: (n, 1) mode values at the tip
+spin: (n, 1) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 1) modal gravity stiffness
+foreshortening: (n, 1) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 2) p = M x' = dL/dx'
+momentum_rate: (n, 2) dp/dt = dL/dx + Q
+energy_gradient: (n, 4) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 2, 4) dp / d[x, x'] (optional)
+rate_jacobian: (n, 2, 4) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        t0 = (x1*x1)
+        t1 = (0.5)*t0
+        t2 = Kf0*t1 - L
+        t3 = -t2
+        t5 = G0*load0
+        t6 = Kg0*t1
+        t7 = -load1*rig1 + load1*t6 + t5*x1
+        t10 = G0*load1
+        t11 = load0*rig1 - load0*t6 + t10*x1
+        t13 = (v0*v0)
+        t14 = Ks0*t13
+        t15 = t14*x1
+        t16 = G0*(dir0*load1 - dir1*load0)
+        t17 = dir1*phi0
+        t18 = Kf0*x1
+        t19 = -dir0*t18 - t17
+        t20 = -dir0*phi0 + dir1*t18
+        t21 = dir0*load0 + dir1*load1
+        t22 = Kg0*t21
+        t23 = load2*t19 - load3*t20 + t16 - t22*x1 - w2_0*x1
+        t24 = -Ks0*t0 + rig2
+        t25 = c0*v1 + t24*v0
+        t26 = c0*v0 + v1
+        t28 = dir0*t3 - t17*x1
+        t29 = dir0*phi0*x1 + dir1*t3
+        momentum_rate_0 = -dir0*t7 - dir1*t11 - load2*t29 + load3*t28
+        momentum_rate_1 = -t15 + t23
+        total_energy_0 = (0.5)*Kg0*t0*t21 + c0*v0*v1 - load2*(R0 + t28) - load3*(R1 + t29) - rig0*(R0*load0 + R1*load1) - rig1*t21 + (0.5)*t0*w2_0 + (0.5)*t13*t24 - t16*x1 + (0.5)*(v1*v1)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((2, stop - start))
+        momentum_rows[0] = t25
+        momentum_rows[1] = t26
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 2)
+        momentum_rate_rows = np.empty((2, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 2)
+        if energy_gradient is not None:
+            t4 = load2*phi0
+            t8 = -load3*t3 + t4*x1 + t7
+            t9 = load3*phi0
+            t12 = t11 + t9*x1
+            energy_gradient_0 = dir0*t8 - dir1*(-load2*t3 - t12)
+            energy_gradient_1 = -t15 - t23
+            energy_gradient_rows = np.empty((4, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = t25
+            energy_gradient_rows[3] = t26
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 4)
+        if momentum_jacobian is not None:
+            t27 = -2.0*Ks0*v0*x1
+            momentum_jacobian_rows = np.empty((8, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t27
+            momentum_jacobian_rows[2] = t24
+            momentum_jacobian_rows[3] = c0
+            momentum_jacobian_rows[4] = 0.0
+            momentum_jacobian_rows[5] = 0.0
+            momentum_jacobian_rows[6] = c0
+            momentum_jacobian_rows[7] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 2, 4)
+        if rate_jacobian is not None:
+            t4 = load2*phi0
+            t8 = -load3*t3 + t4*x1 + t7
+            t9 = load3*phi0
+            t12 = t11 + t9*x1
+            t27 = -2.0*Ks0*v0*x1
+            t30 = Kg0*x1
+            t31 = load1*t30 + t5
+            t32 = -load0*t30 + t10
+            rate_jacobian_0_0 = dir0*(load2*t2 - t12) + dir1*t8
+            rate_jacobian_0_1 = -dir0*t31 - dir1*t32 + load2*t20 + load3*t19
+            rate_jacobian_1_0 = dir0*(-load3*t18 - t31 - t4) - dir1*(-load2*t18 + t32 + t9)
+            rate_jacobian_1_1 = -Kf0*dir0*load2 - Kf0*dir1*load3 - t14 - t22 - w2_0
+            rate_jacobian_rows = np.empty((8, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = 0.0
+            rate_jacobian_rows[3] = 0.0
+            rate_jacobian_rows[4] = rate_jacobian_1_0
+            rate_jacobian_rows[5] = rate_jacobian_1_1
+            rate_jacobian_rows[6] = t27
+            rate_jacobian_rows[7] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 2, 4)
+
+
+def hamiltonian_2(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 2 modes.
+
+state: (n, 3) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 3) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 2) omega_i^2 (mass-normalized modes)
+coupling: (n, 2) modal rotation coupling
+gravity_modes: (n, 2) modal transverse gravity load
+tip_modes: (n, 2) mode values at the tip
+spin: (n, 4) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 4) modal gravity stiffness
+foreshortening: (n, 4) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 3) p = M x' = dL/dx'
+momentum_rate: (n, 3) dp/dt = dL/dx + Q
+energy_gradient: (n, 6) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 3, 6) dp / d[x, x'] (optional)
+rate_jacobian: (n, 3, 6) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        x2 = state_rows[2]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        v2 = rate_rows[2]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        w2_1 = frequencies_squared_rows[1]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        c1 = coupling_rows[1]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        G1 = gravity_modes_rows[1]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        phi1 = tip_modes_rows[1]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        Ks1 = spin_rows[1]
+        Ks3 = spin_rows[3]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        Kg1 = gravity_stiffness_rows[1]
+        Kg3 = gravity_stiffness_rows[3]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        Kf1 = foreshortening_rows[1]
+        Kf3 = foreshortening_rows[3]
+        t0 = load1*rig1
+        t1 = G0*x1 + G1*x2
+        t2 = load0*t1
+        t3 = phi0*x1 + phi1*x2
+        t4 = -t3
+        t5 = Kg0*x1
+        t6 = Kg1*x2
+        t7 = Kg1*x1
+        t8 = Kg3*x2
+        t9 = (0.5)*x1*(t5 + t6) + (0.5)*x2*(t7 + t8)
+        t10 = load1*t9
+        t11 = Kf0*x1 + Kf1*x2
+        t12 = Kf1*x1 + Kf3*x2
+        t13 = -L + (0.5)*t11*x1 + (0.5)*t12*x2
+        t14 = -t13
+        t16 = load0*rig1
+        t17 = load1*t1
+        t18 = load0*t9
+        t19 = t16 + t17 - t18
+        t20 = (v0*v0)
+        t21 = Ks0*x1
+        t22 = Ks1*x2
+        t23 = -2.0*t21 - 2.0*t22
+        t24 = dir0*load1 - dir1*load0
+        t25 = -t11
+        t26 = dir0*t25 - dir1*phi0
+        t27 = dir0*phi0 + dir1*t25
+        t28 = 2.0*t5 + 2.0*t6
+        t29 = dir0*load0 + dir1*load1
+        t30 = (0.5)*t29
+        t31 = G0*t24 + load2*t26 + load3*t27 - t28*t30 - w2_0*x1
+        t32 = Ks1*x1
+        t33 = Ks3*x2
+        t34 = -2.0*t32 - 2.0*t33
+        t35 = -t12
+        t36 = dir0*t35 - dir1*phi1
+        t37 = dir0*phi1 + dir1*t35
+        t38 = 2.0*t7 + 2.0*t8
+        t39 = G1*t24 + load2*t36 + load3*t37 - t30*t38 - w2_1*x2
+        t40 = rig2 - x1*(t21 + t22) - x2*(t32 + t33)
+        t41 = c0*v1 + c1*v2
+        t42 = t40*v0 + t41
+        t43 = c0*v0 + v1
+        t44 = c1*v0 + v2
+        t47 = dir0*t14 - dir1*t3
+        t48 = dir1*t14
+        t49 = (0.5)*t20
+        momentum_rate_0 = dir0*(t0 - t10 - t2) - dir1*t19 + load2*(dir0*t4 - t48) + load3*t47
+        momentum_rate_1 = t23*t49 + t31
+        momentum_rate_2 = t34*t49 + t39
+        total_energy_0 = -load2*(R0 + t47) - load3*(R1 + dir0*t3 + t48) - rig0*(R0*load0 + R1*load1) - rig1*t29 - t1*t24 + t29*t9 + t40*t49 + t41*v0 + (0.5)*(v1*v1) + (0.5)*(v2*v2) + (0.5)*w2_0*(x1*x1) + (0.5)*w2_1*(x2*x2)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((3, stop - start))
+        momentum_rows[0] = t42
+        momentum_rows[1] = t43
+        momentum_rows[2] = t44
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 3)
+        momentum_rate_rows = np.empty((3, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate_rows[2] = momentum_rate_2
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 3)
+        if energy_gradient is not None:
+            t15 = load2*t4 + load3*t14 + t0 - t10 - t2
+            energy_gradient_0 = -dir0*t15 - dir1*(-load2*t14 - load3*t3 - t19)
+            energy_gradient_1 = (0.5)*t20*t23 - t31
+            energy_gradient_2 = (0.5)*t20*t34 - t39
+            energy_gradient_rows = np.empty((6, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = energy_gradient_2
+            energy_gradient_rows[3] = t42
+            energy_gradient_rows[4] = t43
+            energy_gradient_rows[5] = t44
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 6)
+        if momentum_jacobian is not None:
+            t45 = t23*v0
+            t46 = t34*v0
+            momentum_jacobian_rows = np.empty((18, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t45
+            momentum_jacobian_rows[2] = t46
+            momentum_jacobian_rows[3] = t40
+            momentum_jacobian_rows[4] = c0
+            momentum_jacobian_rows[5] = c1
+            momentum_jacobian_rows[6] = 0.0
+            momentum_jacobian_rows[7] = 0.0
+            momentum_jacobian_rows[8] = 0.0
+            momentum_jacobian_rows[9] = c0
+            momentum_jacobian_rows[10] = 1.0
+            momentum_jacobian_rows[11] = 0.0
+            momentum_jacobian_rows[12] = 0.0
+            momentum_jacobian_rows[13] = 0.0
+            momentum_jacobian_rows[14] = 0.0
+            momentum_jacobian_rows[15] = c1
+            momentum_jacobian_rows[16] = 0.0
+            momentum_jacobian_rows[17] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 3, 6)
+        if rate_jacobian is not None:
+            t15 = load2*t4 + load3*t14 + t0 - t10 - t2
+            t45 = t23*v0
+            t46 = t34*v0
+            t50 = (0.5)*t28
+            t51 = G0*load0 + load1*t50
+            t52 = G0*load1 - load0*t50
+            t53 = (0.5)*t38
+            t54 = G1*load0 + load1*t53
+            t55 = G1*load1 - load0*t53
+            t56 = dir0*load2
+            t57 = dir1*load3
+            t58 = -Kf1*t56 - Kf1*t57 - Kg1*t29 - Ks1*t20
+            rate_jacobian_0_0 = dir0*(load2*t13 + load3*t4 - t16 - t17 + t18) - dir1*t15
+            rate_jacobian_0_1 = -dir0*t51 - dir1*t52 - load2*t27 + load3*t26
+            rate_jacobian_0_2 = -dir0*t54 - dir1*t55 - load2*t37 + load3*t36
+            rate_jacobian_1_0 = dir0*(-load2*phi0 + load3*t25 - t51) - dir1*(load2*t25 + load3*phi0 + t52)
+            rate_jacobian_1_1 = -Kf0*t56 - Kf0*t57 - Kg0*t29 - Ks0*t20 - w2_0
+            rate_jacobian_2_0 = dir0*(-load2*phi1 + load3*t35 - t54) - dir1*(load2*t35 + load3*phi1 + t55)
+            rate_jacobian_2_2 = -Kf3*t56 - Kf3*t57 - Kg3*t29 - Ks3*t20 - w2_1
+            rate_jacobian_rows = np.empty((18, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = rate_jacobian_0_2
+            rate_jacobian_rows[3] = 0.0
+            rate_jacobian_rows[4] = 0.0
+            rate_jacobian_rows[5] = 0.0
+            rate_jacobian_rows[6] = rate_jacobian_1_0
+            rate_jacobian_rows[7] = rate_jacobian_1_1
+            rate_jacobian_rows[8] = t58
+            rate_jacobian_rows[9] = t45
+            rate_jacobian_rows[10] = 0.0
+            rate_jacobian_rows[11] = 0.0
+            rate_jacobian_rows[12] = rate_jacobian_2_0
+            rate_jacobian_rows[13] = t58
+            rate_jacobian_rows[14] = rate_jacobian_2_2
+            rate_jacobian_rows[15] = t46
+            rate_jacobian_rows[16] = 0.0
+            rate_jacobian_rows[17] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 3, 6)
+
+
+def hamiltonian_3(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 3 modes.
+
+state: (n, 4) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 4) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 3) omega_i^2 (mass-normalized modes)
+coupling: (n, 3) modal rotation coupling
+gravity_modes: (n, 3) modal transverse gravity load
+tip_modes: (n, 3) mode values at the tip
+spin: (n, 9) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 9) modal gravity stiffness
+foreshortening: (n, 9) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 4) p = M x' = dL/dx'
+momentum_rate: (n, 4) dp/dt = dL/dx + Q
+energy_gradient: (n, 8) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 4, 8) dp / d[x, x'] (optional)
+rate_jacobian: (n, 4, 8) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        x2 = state_rows[2]
+        x3 = state_rows[3]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        v2 = rate_rows[2]
+        v3 = rate_rows[3]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        w2_1 = frequencies_squared_rows[1]
+        w2_2 = frequencies_squared_rows[2]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        c1 = coupling_rows[1]
+        c2 = coupling_rows[2]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        G1 = gravity_modes_rows[1]
+        G2 = gravity_modes_rows[2]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        phi1 = tip_modes_rows[1]
+        phi2 = tip_modes_rows[2]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        Ks1 = spin_rows[1]
+        Ks2 = spin_rows[2]
+        Ks4 = spin_rows[4]
+        Ks5 = spin_rows[5]
+        Ks8 = spin_rows[8]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        Kg1 = gravity_stiffness_rows[1]
+        Kg2 = gravity_stiffness_rows[2]
+        Kg4 = gravity_stiffness_rows[4]
+        Kg5 = gravity_stiffness_rows[5]
+        Kg8 = gravity_stiffness_rows[8]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        Kf1 = foreshortening_rows[1]
+        Kf2 = foreshortening_rows[2]
+        Kf4 = foreshortening_rows[4]
+        Kf5 = foreshortening_rows[5]
+        Kf8 = foreshortening_rows[8]
+        t0 = Kf0*x1 + Kf1*x2 + Kf2*x3
+        t1 = Kf1*x1 + Kf4*x2 + Kf5*x3
+        t2 = Kf2*x1 + Kf5*x2 + Kf8*x3
+        t3 = -L + (0.5)*t0*x1 + (0.5)*t1*x2 + (0.5)*t2*x3
+        t4 = -t3
+        t5 = phi0*x1 + phi1*x2 + phi2*x3
+        t6 = load0*rig1
+        t7 = G0*x1 + G1*x2 + G2*x3
+        t8 = load1*t7
+        t9 = Kg0*x1
+        t10 = Kg1*x2
+        t11 = Kg2*x3
+        t12 = Kg1*x1
+        t13 = Kg4*x2
+        t14 = Kg5*x3
+        t15 = Kg2*x1
+        t16 = Kg5*x2
+        t17 = Kg8*x3
+        t18 = (0.5)*x1*(t10 + t11 + t9) + (0.5)*x2*(t12 + t13 + t14) + (0.5)*x3*(t15 + t16 + t17)
+        t19 = load0*t18
+        t20 = -t19 + t6 + t8
+        t21 = load1*rig1
+        t22 = load0*t7
+        t23 = -t5
+        t24 = load1*t18
+        t26 = (v0*v0)
+        t27 = Ks0*x1
+        t28 = Ks1*x2
+        t29 = Ks2*x3
+        t30 = -2.0*t27 - 2.0*t28 - 2.0*t29
+        t31 = dir0*load1 - dir1*load0
+        t32 = -t0
+        t33 = dir0*t32 - dir1*phi0
+        t34 = dir0*phi0 + dir1*t32
+        t35 = 2.0*t10 + 2.0*t11 + 2.0*t9
+        t36 = dir0*load0 + dir1*load1
+        t37 = (0.5)*t36
+        t38 = G0*t31 + load2*t33 + load3*t34 - t35*t37 - w2_0*x1
+        t39 = Ks1*x1
+        t40 = Ks4*x2
+        t41 = Ks5*x3
+        t42 = -2.0*t39 - 2.0*t40 - 2.0*t41
+        t43 = -t1
+        t44 = dir0*t43 - dir1*phi1
+        t45 = dir0*phi1 + dir1*t43
+        t46 = 2.0*t12 + 2.0*t13 + 2.0*t14
+        t47 = G1*t31 + load2*t44 + load3*t45 - t37*t46 - w2_1*x2
+        t48 = Ks2*x1
+        t49 = Ks5*x2
+        t50 = Ks8*x3
+        t51 = -2.0*t48 - 2.0*t49 - 2.0*t50
+        t52 = -t2
+        t53 = dir0*t52 - dir1*phi2
+        t54 = dir0*phi2 + dir1*t52
+        t55 = 2.0*t15 + 2.0*t16 + 2.0*t17
+        t56 = G2*t31 + load2*t53 + load3*t54 - t37*t55 - w2_2*x3
+        t57 = rig2 - x1*(t27 + t28 + t29) - x2*(t39 + t40 + t41) - x3*(t48 + t49 + t50)
+        t58 = c0*v1 + c1*v2 + c2*v3
+        t59 = t57*v0 + t58
+        t60 = c0*v0 + v1
+        t61 = c1*v0 + v2
+        t62 = c2*v0 + v3
+        t66 = dir0*t4 - dir1*t5
+        t67 = dir1*t4
+        t68 = (0.5)*t26
+        momentum_rate_0 = dir0*(t21 - t22 - t24) - dir1*t20 + load2*(dir0*t23 - t67) + load3*t66
+        momentum_rate_1 = t30*t68 + t38
+        momentum_rate_2 = t42*t68 + t47
+        momentum_rate_3 = t51*t68 + t56
+        total_energy_0 = -load2*(R0 + t66) - load3*(R1 + dir0*t5 + t67) - rig0*(R0*load0 + R1*load1) - rig1*t36 + t18*t36 - t31*t7 + t57*t68 + t58*v0 + (0.5)*(v1*v1) + (0.5)*(v2*v2) + (0.5)*(v3*v3) + (0.5)*w2_0*(x1*x1) + (0.5)*w2_1*(x2*x2) + (0.5)*w2_2*(x3*x3)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((4, stop - start))
+        momentum_rows[0] = t59
+        momentum_rows[1] = t60
+        momentum_rows[2] = t61
+        momentum_rows[3] = t62
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 4)
+        momentum_rate_rows = np.empty((4, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate_rows[2] = momentum_rate_2
+        momentum_rate_rows[3] = momentum_rate_3
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 4)
+        if energy_gradient is not None:
+            t25 = load2*t23 + load3*t4 + t21 - t22 - t24
+            energy_gradient_0 = -dir0*t25 - dir1*(-load2*t4 - load3*t5 - t20)
+            energy_gradient_1 = (0.5)*t26*t30 - t38
+            energy_gradient_2 = (0.5)*t26*t42 - t47
+            energy_gradient_3 = (0.5)*t26*t51 - t56
+            energy_gradient_rows = np.empty((8, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = energy_gradient_2
+            energy_gradient_rows[3] = energy_gradient_3
+            energy_gradient_rows[4] = t59
+            energy_gradient_rows[5] = t60
+            energy_gradient_rows[6] = t61
+            energy_gradient_rows[7] = t62
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 8)
+        if momentum_jacobian is not None:
+            t63 = t30*v0
+            t64 = t42*v0
+            t65 = t51*v0
+            momentum_jacobian_rows = np.empty((32, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t63
+            momentum_jacobian_rows[2] = t64
+            momentum_jacobian_rows[3] = t65
+            momentum_jacobian_rows[4] = t57
+            momentum_jacobian_rows[5] = c0
+            momentum_jacobian_rows[6] = c1
+            momentum_jacobian_rows[7] = c2
+            momentum_jacobian_rows[8] = 0.0
+            momentum_jacobian_rows[9] = 0.0
+            momentum_jacobian_rows[10] = 0.0
+            momentum_jacobian_rows[11] = 0.0
+            momentum_jacobian_rows[12] = c0
+            momentum_jacobian_rows[13] = 1.0
+            momentum_jacobian_rows[14] = 0.0
+            momentum_jacobian_rows[15] = 0.0
+            momentum_jacobian_rows[16] = 0.0
+            momentum_jacobian_rows[17] = 0.0
+            momentum_jacobian_rows[18] = 0.0
+            momentum_jacobian_rows[19] = 0.0
+            momentum_jacobian_rows[20] = c1
+            momentum_jacobian_rows[21] = 0.0
+            momentum_jacobian_rows[22] = 1.0
+            momentum_jacobian_rows[23] = 0.0
+            momentum_jacobian_rows[24] = 0.0
+            momentum_jacobian_rows[25] = 0.0
+            momentum_jacobian_rows[26] = 0.0
+            momentum_jacobian_rows[27] = 0.0
+            momentum_jacobian_rows[28] = c2
+            momentum_jacobian_rows[29] = 0.0
+            momentum_jacobian_rows[30] = 0.0
+            momentum_jacobian_rows[31] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 4, 8)
+        if rate_jacobian is not None:
+            t25 = load2*t23 + load3*t4 + t21 - t22 - t24
+            t63 = t30*v0
+            t64 = t42*v0
+            t65 = t51*v0
+            t69 = (0.5)*t35
+            t70 = G0*load0 + load1*t69
+            t71 = G0*load1 - load0*t69
+            t72 = (0.5)*t46
+            t73 = G1*load0 + load1*t72
+            t74 = G1*load1 - load0*t72
+            t75 = (0.5)*t55
+            t76 = G2*load0 + load1*t75
+            t77 = G2*load1 - load0*t75
+            t78 = dir0*load2
+            t79 = dir1*load3
+            t80 = -Kf1*t78 - Kf1*t79 - Kg1*t36 - Ks1*t26
+            t81 = -Kf2*t78 - Kf2*t79 - Kg2*t36 - Ks2*t26
+            t82 = -Kf5*t78 - Kf5*t79 - Kg5*t36 - Ks5*t26
+            rate_jacobian_0_0 = dir0*(load2*t3 + load3*t23 + t19 - t6 - t8) - dir1*t25
+            rate_jacobian_0_1 = -dir0*t70 - dir1*t71 - load2*t34 + load3*t33
+            rate_jacobian_0_2 = -dir0*t73 - dir1*t74 - load2*t45 + load3*t44
+            rate_jacobian_0_3 = -dir0*t76 - dir1*t77 - load2*t54 + load3*t53
+            rate_jacobian_1_0 = dir0*(-load2*phi0 + load3*t32 - t70) - dir1*(load2*t32 + load3*phi0 + t71)
+            rate_jacobian_1_1 = -Kf0*t78 - Kf0*t79 - Kg0*t36 - Ks0*t26 - w2_0
+            rate_jacobian_2_0 = dir0*(-load2*phi1 + load3*t43 - t73) - dir1*(load2*t43 + load3*phi1 + t74)
+            rate_jacobian_2_2 = -Kf4*t78 - Kf4*t79 - Kg4*t36 - Ks4*t26 - w2_1
+            rate_jacobian_3_0 = dir0*(-load2*phi2 + load3*t52 - t76) - dir1*(load2*t52 + load3*phi2 + t77)
+            rate_jacobian_3_3 = -Kf8*t78 - Kf8*t79 - Kg8*t36 - Ks8*t26 - w2_2
+            rate_jacobian_rows = np.empty((32, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = rate_jacobian_0_2
+            rate_jacobian_rows[3] = rate_jacobian_0_3
+            rate_jacobian_rows[4] = 0.0
+            rate_jacobian_rows[5] = 0.0
+            rate_jacobian_rows[6] = 0.0
+            rate_jacobian_rows[7] = 0.0
+            rate_jacobian_rows[8] = rate_jacobian_1_0
+            rate_jacobian_rows[9] = rate_jacobian_1_1
+            rate_jacobian_rows[10] = t80
+            rate_jacobian_rows[11] = t81
+            rate_jacobian_rows[12] = t63
+            rate_jacobian_rows[13] = 0.0
+            rate_jacobian_rows[14] = 0.0
+            rate_jacobian_rows[15] = 0.0
+            rate_jacobian_rows[16] = rate_jacobian_2_0
+            rate_jacobian_rows[17] = t80
+            rate_jacobian_rows[18] = rate_jacobian_2_2
+            rate_jacobian_rows[19] = t82
+            rate_jacobian_rows[20] = t64
+            rate_jacobian_rows[21] = 0.0
+            rate_jacobian_rows[22] = 0.0
+            rate_jacobian_rows[23] = 0.0
+            rate_jacobian_rows[24] = rate_jacobian_3_0
+            rate_jacobian_rows[25] = t81
+            rate_jacobian_rows[26] = t82
+            rate_jacobian_rows[27] = rate_jacobian_3_3
+            rate_jacobian_rows[28] = t65
+            rate_jacobian_rows[29] = 0.0
+            rate_jacobian_rows[30] = 0.0
+            rate_jacobian_rows[31] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 4, 8)
+
+
+def hamiltonian_4(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 4 modes.
+
+state: (n, 5) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 5) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 4) omega_i^2 (mass-normalized modes)
+coupling: (n, 4) modal rotation coupling
+gravity_modes: (n, 4) modal transverse gravity load
+tip_modes: (n, 4) mode values at the tip
+spin: (n, 16) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 16) modal gravity stiffness
+foreshortening: (n, 16) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 5) p = M x' = dL/dx'
+momentum_rate: (n, 5) dp/dt = dL/dx + Q
+energy_gradient: (n, 10) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 5, 10) dp / d[x, x'] (optional)
+rate_jacobian: (n, 5, 10) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        x2 = state_rows[2]
+        x3 = state_rows[3]
+        x4 = state_rows[4]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        v2 = rate_rows[2]
+        v3 = rate_rows[3]
+        v4 = rate_rows[4]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        w2_1 = frequencies_squared_rows[1]
+        w2_2 = frequencies_squared_rows[2]
+        w2_3 = frequencies_squared_rows[3]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        c1 = coupling_rows[1]
+        c2 = coupling_rows[2]
+        c3 = coupling_rows[3]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        G1 = gravity_modes_rows[1]
+        G2 = gravity_modes_rows[2]
+        G3 = gravity_modes_rows[3]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        phi1 = tip_modes_rows[1]
+        phi2 = tip_modes_rows[2]
+        phi3 = tip_modes_rows[3]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        Ks1 = spin_rows[1]
+        Ks2 = spin_rows[2]
+        Ks3 = spin_rows[3]
+        Ks5 = spin_rows[5]
+        Ks6 = spin_rows[6]
+        Ks7 = spin_rows[7]
+        Ks10 = spin_rows[10]
+        Ks11 = spin_rows[11]
+        Ks15 = spin_rows[15]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        Kg1 = gravity_stiffness_rows[1]
+        Kg2 = gravity_stiffness_rows[2]
+        Kg3 = gravity_stiffness_rows[3]
+        Kg5 = gravity_stiffness_rows[5]
+        Kg6 = gravity_stiffness_rows[6]
+        Kg7 = gravity_stiffness_rows[7]
+        Kg10 = gravity_stiffness_rows[10]
+        Kg11 = gravity_stiffness_rows[11]
+        Kg15 = gravity_stiffness_rows[15]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        Kf1 = foreshortening_rows[1]
+        Kf2 = foreshortening_rows[2]
+        Kf3 = foreshortening_rows[3]
+        Kf5 = foreshortening_rows[5]
+        Kf6 = foreshortening_rows[6]
+        Kf7 = foreshortening_rows[7]
+        Kf10 = foreshortening_rows[10]
+        Kf11 = foreshortening_rows[11]
+        Kf15 = foreshortening_rows[15]
+        t0 = Kf0*x1 + Kf1*x2 + Kf2*x3 + Kf3*x4
+        t1 = Kf1*x1 + Kf5*x2 + Kf6*x3 + Kf7*x4
+        t2 = Kf10*x3 + Kf11*x4 + Kf2*x1 + Kf6*x2
+        t3 = Kf11*x3 + Kf15*x4 + Kf3*x1 + Kf7*x2
+        t4 = -L + (0.5)*t0*x1 + (0.5)*t1*x2 + (0.5)*t2*x3 + (0.5)*t3*x4
+        t5 = -t4
+        t6 = phi0*x1 + phi1*x2 + phi2*x3 + phi3*x4
+        t7 = load0*rig1
+        t8 = G0*x1 + G1*x2 + G2*x3 + G3*x4
+        t9 = load1*t8
+        t10 = Kg0*x1
+        t11 = Kg1*x2
+        t12 = Kg2*x3
+        t13 = Kg3*x4
+        t14 = Kg1*x1
+        t15 = Kg5*x2
+        t16 = Kg6*x3
+        t17 = Kg7*x4
+        t18 = Kg10*x3
+        t19 = Kg11*x4
+        t20 = Kg2*x1
+        t21 = Kg6*x2
+        t22 = Kg11*x3
+        t23 = Kg15*x4
+        t24 = Kg3*x1
+        t25 = Kg7*x2
+        t26 = (0.5)*x1*(t10 + t11 + t12 + t13) + (0.5)*x2*(t14 + t15 + t16 + t17) + (0.5)*x3*(t18 + t19 + t20 + t21) + (0.5)*x4*(t22 + t23 + t24 + t25)
+        t27 = load0*t26
+        t28 = -t27 + t7 + t9
+        t29 = load1*rig1
+        t30 = load0*t8
+        t31 = -t6
+        t32 = load1*t26
+        t34 = (v0*v0)
+        t35 = Ks0*x1
+        t36 = Ks1*x2
+        t37 = Ks2*x3
+        t38 = Ks3*x4
+        t39 = -2.0*t35 - 2.0*t36 - 2.0*t37 - 2.0*t38
+        t40 = dir0*load1 - dir1*load0
+        t41 = -t0
+        t42 = dir0*t41 - dir1*phi0
+        t43 = dir0*phi0 + dir1*t41
+        t44 = 2.0*t10 + 2.0*t11 + 2.0*t12 + 2.0*t13
+        t45 = dir0*load0 + dir1*load1
+        t46 = (0.5)*t45
+        t47 = G0*t40 + load2*t42 + load3*t43 - t44*t46 - w2_0*x1
+        t48 = Ks1*x1
+        t49 = Ks5*x2
+        t50 = Ks6*x3
+        t51 = Ks7*x4
+        t52 = -2.0*t48 - 2.0*t49 - 2.0*t50 - 2.0*t51
+        t53 = -t1
+        t54 = dir0*t53 - dir1*phi1
+        t55 = dir0*phi1 + dir1*t53
+        t56 = 2.0*t14 + 2.0*t15 + 2.0*t16 + 2.0*t17
+        t57 = G1*t40 + load2*t54 + load3*t55 - t46*t56 - w2_1*x2
+        t58 = Ks10*x3
+        t59 = Ks11*x4
+        t60 = Ks2*x1
+        t61 = Ks6*x2
+        t62 = -2.0*t58 - 2.0*t59 - 2.0*t60 - 2.0*t61
+        t63 = -t2
+        t64 = dir0*t63 - dir1*phi2
+        t65 = dir0*phi2 + dir1*t63
+        t66 = 2.0*t18 + 2.0*t19 + 2.0*t20 + 2.0*t21
+        t67 = G2*t40 + load2*t64 + load3*t65 - t46*t66 - w2_2*x3
+        t68 = Ks11*x3
+        t69 = Ks15*x4
+        t70 = Ks3*x1
+        t71 = Ks7*x2
+        t72 = -2.0*t68 - 2.0*t69 - 2.0*t70 - 2.0*t71
+        t73 = -t3
+        t74 = dir0*t73 - dir1*phi3
+        t75 = dir0*phi3 + dir1*t73
+        t76 = 2.0*t22 + 2.0*t23 + 2.0*t24 + 2.0*t25
+        t77 = G3*t40 + load2*t74 + load3*t75 - t46*t76 - w2_3*x4
+        t78 = rig2 - x1*(t35 + t36 + t37 + t38) - x2*(t48 + t49 + t50 + t51) - x3*(t58 + t59 + t60 + t61) - x4*(t68 + t69 + t70 + t71)
+        t79 = c0*v1 + c1*v2 + c2*v3 + c3*v4
+        t80 = t78*v0 + t79
+        t81 = c0*v0 + v1
+        t82 = c1*v0 + v2
+        t83 = c2*v0 + v3
+        t84 = c3*v0 + v4
+        t89 = dir0*t5 - dir1*t6
+        t90 = dir1*t5
+        t91 = (0.5)*t34
+        momentum_rate_0 = dir0*(t29 - t30 - t32) - dir1*t28 + load2*(dir0*t31 - t90) + load3*t89
+        momentum_rate_1 = t39*t91 + t47
+        momentum_rate_2 = t52*t91 + t57
+        momentum_rate_3 = t62*t91 + t67
+        momentum_rate_4 = t72*t91 + t77
+        total_energy_0 = -load2*(R0 + t89) - load3*(R1 + dir0*t6 + t90) - rig0*(R0*load0 + R1*load1) - rig1*t45 + t26*t45 - t40*t8 + t78*t91 + t79*v0 + (0.5)*(v1*v1) + (0.5)*(v2*v2) + (0.5)*(v3*v3) + (0.5)*(v4*v4) + (0.5)*w2_0*(x1*x1) + (0.5)*w2_1*(x2*x2) + (0.5)*w2_2*(x3*x3) + (0.5)*w2_3*(x4*x4)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((5, stop - start))
+        momentum_rows[0] = t80
+        momentum_rows[1] = t81
+        momentum_rows[2] = t82
+        momentum_rows[3] = t83
+        momentum_rows[4] = t84
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 5)
+        momentum_rate_rows = np.empty((5, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate_rows[2] = momentum_rate_2
+        momentum_rate_rows[3] = momentum_rate_3
+        momentum_rate_rows[4] = momentum_rate_4
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 5)
+        if energy_gradient is not None:
+            t33 = load2*t31 + load3*t5 + t29 - t30 - t32
+            energy_gradient_0 = -dir0*t33 - dir1*(-load2*t5 - load3*t6 - t28)
+            energy_gradient_1 = (0.5)*t34*t39 - t47
+            energy_gradient_2 = (0.5)*t34*t52 - t57
+            energy_gradient_3 = (0.5)*t34*t62 - t67
+            energy_gradient_4 = (0.5)*t34*t72 - t77
+            energy_gradient_rows = np.empty((10, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = energy_gradient_2
+            energy_gradient_rows[3] = energy_gradient_3
+            energy_gradient_rows[4] = energy_gradient_4
+            energy_gradient_rows[5] = t80
+            energy_gradient_rows[6] = t81
+            energy_gradient_rows[7] = t82
+            energy_gradient_rows[8] = t83
+            energy_gradient_rows[9] = t84
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 10)
+        if momentum_jacobian is not None:
+            t85 = t39*v0
+            t86 = t52*v0
+            t87 = t62*v0
+            t88 = t72*v0
+            momentum_jacobian_rows = np.empty((50, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t85
+            momentum_jacobian_rows[2] = t86
+            momentum_jacobian_rows[3] = t87
+            momentum_jacobian_rows[4] = t88
+            momentum_jacobian_rows[5] = t78
+            momentum_jacobian_rows[6] = c0
+            momentum_jacobian_rows[7] = c1
+            momentum_jacobian_rows[8] = c2
+            momentum_jacobian_rows[9] = c3
+            momentum_jacobian_rows[10] = 0.0
+            momentum_jacobian_rows[11] = 0.0
+            momentum_jacobian_rows[12] = 0.0
+            momentum_jacobian_rows[13] = 0.0
+            momentum_jacobian_rows[14] = 0.0
+            momentum_jacobian_rows[15] = c0
+            momentum_jacobian_rows[16] = 1.0
+            momentum_jacobian_rows[17] = 0.0
+            momentum_jacobian_rows[18] = 0.0
+            momentum_jacobian_rows[19] = 0.0
+            momentum_jacobian_rows[20] = 0.0
+            momentum_jacobian_rows[21] = 0.0
+            momentum_jacobian_rows[22] = 0.0
+            momentum_jacobian_rows[23] = 0.0
+            momentum_jacobian_rows[24] = 0.0
+            momentum_jacobian_rows[25] = c1
+            momentum_jacobian_rows[26] = 0.0
+            momentum_jacobian_rows[27] = 1.0
+            momentum_jacobian_rows[28] = 0.0
+            momentum_jacobian_rows[29] = 0.0
+            momentum_jacobian_rows[30] = 0.0
+            momentum_jacobian_rows[31] = 0.0
+            momentum_jacobian_rows[32] = 0.0
+            momentum_jacobian_rows[33] = 0.0
+            momentum_jacobian_rows[34] = 0.0
+            momentum_jacobian_rows[35] = c2
+            momentum_jacobian_rows[36] = 0.0
+            momentum_jacobian_rows[37] = 0.0
+            momentum_jacobian_rows[38] = 1.0
+            momentum_jacobian_rows[39] = 0.0
+            momentum_jacobian_rows[40] = 0.0
+            momentum_jacobian_rows[41] = 0.0
+            momentum_jacobian_rows[42] = 0.0
+            momentum_jacobian_rows[43] = 0.0
+            momentum_jacobian_rows[44] = 0.0
+            momentum_jacobian_rows[45] = c3
+            momentum_jacobian_rows[46] = 0.0
+            momentum_jacobian_rows[47] = 0.0
+            momentum_jacobian_rows[48] = 0.0
+            momentum_jacobian_rows[49] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 5, 10)
+        if rate_jacobian is not None:
+            t33 = load2*t31 + load3*t5 + t29 - t30 - t32
+            t85 = t39*v0
+            t86 = t52*v0
+            t87 = t62*v0
+            t88 = t72*v0
+            t92 = (0.5)*t44
+            t93 = G0*load0 + load1*t92
+            t94 = G0*load1 - load0*t92
+            t95 = (0.5)*t56
+            t96 = G1*load0 + load1*t95
+            t97 = G1*load1 - load0*t95
+            t98 = (0.5)*t66
+            t99 = G2*load0 + load1*t98
+            t100 = G2*load1 - load0*t98
+            t101 = (0.5)*t76
+            t102 = G3*load0 + load1*t101
+            t103 = G3*load1 - load0*t101
+            t104 = dir0*load2
+            t105 = dir1*load3
+            t106 = -Kf1*t104 - Kf1*t105 - Kg1*t45 - Ks1*t34
+            t107 = -Kf2*t104 - Kf2*t105 - Kg2*t45 - Ks2*t34
+            t108 = -Kf3*t104 - Kf3*t105 - Kg3*t45 - Ks3*t34
+            t109 = -Kf6*t104 - Kf6*t105 - Kg6*t45 - Ks6*t34
+            t110 = -Kf7*t104 - Kf7*t105 - Kg7*t45 - Ks7*t34
+            t111 = -Kf11*t104 - Kf11*t105 - Kg11*t45 - Ks11*t34
+            rate_jacobian_0_0 = dir0*(load2*t4 + load3*t31 + t27 - t7 - t9) - dir1*t33
+            rate_jacobian_0_1 = -dir0*t93 - dir1*t94 - load2*t43 + load3*t42
+            rate_jacobian_0_2 = -dir0*t96 - dir1*t97 - load2*t55 + load3*t54
+            rate_jacobian_0_3 = -dir0*t99 - dir1*t100 - load2*t65 + load3*t64
+            rate_jacobian_0_4 = -dir0*t102 - dir1*t103 - load2*t75 + load3*t74
+            rate_jacobian_1_0 = dir0*(-load2*phi0 + load3*t41 - t93) - dir1*(load2*t41 + load3*phi0 + t94)
+            rate_jacobian_1_1 = -Kf0*t104 - Kf0*t105 - Kg0*t45 - Ks0*t34 - w2_0
+            rate_jacobian_2_0 = dir0*(-load2*phi1 + load3*t53 - t96) - dir1*(load2*t53 + load3*phi1 + t97)
+            rate_jacobian_2_2 = -Kf5*t104 - Kf5*t105 - Kg5*t45 - Ks5*t34 - w2_1
+            rate_jacobian_3_0 = dir0*(-load2*phi2 + load3*t63 - t99) - dir1*(load2*t63 + load3*phi2 + t100)
+            rate_jacobian_3_3 = -Kf10*t104 - Kf10*t105 - Kg10*t45 - Ks10*t34 - w2_2
+            rate_jacobian_4_0 = dir0*(-load2*phi3 + load3*t73 - t102) - dir1*(load2*t73 + load3*phi3 + t103)
+            rate_jacobian_4_4 = -Kf15*t104 - Kf15*t105 - Kg15*t45 - Ks15*t34 - w2_3
+            rate_jacobian_rows = np.empty((50, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = rate_jacobian_0_2
+            rate_jacobian_rows[3] = rate_jacobian_0_3
+            rate_jacobian_rows[4] = rate_jacobian_0_4
+            rate_jacobian_rows[5] = 0.0
+            rate_jacobian_rows[6] = 0.0
+            rate_jacobian_rows[7] = 0.0
+            rate_jacobian_rows[8] = 0.0
+            rate_jacobian_rows[9] = 0.0
+            rate_jacobian_rows[10] = rate_jacobian_1_0
+            rate_jacobian_rows[11] = rate_jacobian_1_1
+            rate_jacobian_rows[12] = t106
+            rate_jacobian_rows[13] = t107
+            rate_jacobian_rows[14] = t108
+            rate_jacobian_rows[15] = t85
+            rate_jacobian_rows[16] = 0.0
+            rate_jacobian_rows[17] = 0.0
+            rate_jacobian_rows[18] = 0.0
+            rate_jacobian_rows[19] = 0.0
+            rate_jacobian_rows[20] = rate_jacobian_2_0
+            rate_jacobian_rows[21] = t106
+            rate_jacobian_rows[22] = rate_jacobian_2_2
+            rate_jacobian_rows[23] = t109
+            rate_jacobian_rows[24] = t110
+            rate_jacobian_rows[25] = t86
+            rate_jacobian_rows[26] = 0.0
+            rate_jacobian_rows[27] = 0.0
+            rate_jacobian_rows[28] = 0.0
+            rate_jacobian_rows[29] = 0.0
+            rate_jacobian_rows[30] = rate_jacobian_3_0
+            rate_jacobian_rows[31] = t107
+            rate_jacobian_rows[32] = t109
+            rate_jacobian_rows[33] = rate_jacobian_3_3
+            rate_jacobian_rows[34] = t111
+            rate_jacobian_rows[35] = t87
+            rate_jacobian_rows[36] = 0.0
+            rate_jacobian_rows[37] = 0.0
+            rate_jacobian_rows[38] = 0.0
+            rate_jacobian_rows[39] = 0.0
+            rate_jacobian_rows[40] = rate_jacobian_4_0
+            rate_jacobian_rows[41] = t108
+            rate_jacobian_rows[42] = t110
+            rate_jacobian_rows[43] = t111
+            rate_jacobian_rows[44] = rate_jacobian_4_4
+            rate_jacobian_rows[45] = t88
+            rate_jacobian_rows[46] = 0.0
+            rate_jacobian_rows[47] = 0.0
+            rate_jacobian_rows[48] = 0.0
+            rate_jacobian_rows[49] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 5, 10)
+
+
+def hamiltonian_5(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 5 modes.
+
+state: (n, 6) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 6) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 5) omega_i^2 (mass-normalized modes)
+coupling: (n, 5) modal rotation coupling
+gravity_modes: (n, 5) modal transverse gravity load
+tip_modes: (n, 5) mode values at the tip
+spin: (n, 25) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 25) modal gravity stiffness
+foreshortening: (n, 25) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 6) p = M x' = dL/dx'
+momentum_rate: (n, 6) dp/dt = dL/dx + Q
+energy_gradient: (n, 12) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 6, 12) dp / d[x, x'] (optional)
+rate_jacobian: (n, 6, 12) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        x2 = state_rows[2]
+        x3 = state_rows[3]
+        x4 = state_rows[4]
+        x5 = state_rows[5]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        v2 = rate_rows[2]
+        v3 = rate_rows[3]
+        v4 = rate_rows[4]
+        v5 = rate_rows[5]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        w2_1 = frequencies_squared_rows[1]
+        w2_2 = frequencies_squared_rows[2]
+        w2_3 = frequencies_squared_rows[3]
+        w2_4 = frequencies_squared_rows[4]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        c1 = coupling_rows[1]
+        c2 = coupling_rows[2]
+        c3 = coupling_rows[3]
+        c4 = coupling_rows[4]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        G1 = gravity_modes_rows[1]
+        G2 = gravity_modes_rows[2]
+        G3 = gravity_modes_rows[3]
+        G4 = gravity_modes_rows[4]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        phi1 = tip_modes_rows[1]
+        phi2 = tip_modes_rows[2]
+        phi3 = tip_modes_rows[3]
+        phi4 = tip_modes_rows[4]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        Ks1 = spin_rows[1]
+        Ks2 = spin_rows[2]
+        Ks3 = spin_rows[3]
+        Ks4 = spin_rows[4]
+        Ks6 = spin_rows[6]
+        Ks7 = spin_rows[7]
+        Ks8 = spin_rows[8]
+        Ks9 = spin_rows[9]
+        Ks12 = spin_rows[12]
+        Ks13 = spin_rows[13]
+        Ks14 = spin_rows[14]
+        Ks18 = spin_rows[18]
+        Ks19 = spin_rows[19]
+        Ks24 = spin_rows[24]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        Kg1 = gravity_stiffness_rows[1]
+        Kg2 = gravity_stiffness_rows[2]
+        Kg3 = gravity_stiffness_rows[3]
+        Kg4 = gravity_stiffness_rows[4]
+        Kg6 = gravity_stiffness_rows[6]
+        Kg7 = gravity_stiffness_rows[7]
+        Kg8 = gravity_stiffness_rows[8]
+        Kg9 = gravity_stiffness_rows[9]
+        Kg12 = gravity_stiffness_rows[12]
+        Kg13 = gravity_stiffness_rows[13]
+        Kg14 = gravity_stiffness_rows[14]
+        Kg18 = gravity_stiffness_rows[18]
+        Kg19 = gravity_stiffness_rows[19]
+        Kg24 = gravity_stiffness_rows[24]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        Kf1 = foreshortening_rows[1]
+        Kf2 = foreshortening_rows[2]
+        Kf3 = foreshortening_rows[3]
+        Kf4 = foreshortening_rows[4]
+        Kf6 = foreshortening_rows[6]
+        Kf7 = foreshortening_rows[7]
+        Kf8 = foreshortening_rows[8]
+        Kf9 = foreshortening_rows[9]
+        Kf12 = foreshortening_rows[12]
+        Kf13 = foreshortening_rows[13]
+        Kf14 = foreshortening_rows[14]
+        Kf18 = foreshortening_rows[18]
+        Kf19 = foreshortening_rows[19]
+        Kf24 = foreshortening_rows[24]
+        t0 = Kf0*x1 + Kf1*x2 + Kf2*x3 + Kf3*x4 + Kf4*x5
+        t1 = Kf1*x1 + Kf6*x2 + Kf7*x3 + Kf8*x4 + Kf9*x5
+        t2 = Kf12*x3 + Kf13*x4 + Kf14*x5 + Kf2*x1 + Kf7*x2
+        t3 = Kf13*x3 + Kf18*x4 + Kf19*x5 + Kf3*x1 + Kf8*x2
+        t4 = Kf14*x3 + Kf19*x4 + Kf24*x5 + Kf4*x1 + Kf9*x2
+        t5 = -L + (0.5)*t0*x1 + (0.5)*t1*x2 + (0.5)*t2*x3 + (0.5)*t3*x4 + (0.5)*t4*x5
+        t6 = -t5
+        t7 = phi0*x1 + phi1*x2 + phi2*x3 + phi3*x4 + phi4*x5
+        t8 = load0*rig1
+        t9 = G0*x1 + G1*x2 + G2*x3 + G3*x4 + G4*x5
+        t10 = load1*t9
+        t11 = Kg0*x1
+        t12 = Kg1*x2
+        t13 = Kg2*x3
+        t14 = Kg3*x4
+        t15 = Kg4*x5
+        t16 = Kg1*x1
+        t17 = Kg6*x2
+        t18 = Kg7*x3
+        t19 = Kg8*x4
+        t20 = Kg9*x5
+        t21 = Kg12*x3
+        t22 = Kg13*x4
+        t23 = Kg14*x5
+        t24 = Kg2*x1
+        t25 = Kg7*x2
+        t26 = Kg13*x3
+        t27 = Kg18*x4
+        t28 = Kg19*x5
+        t29 = Kg3*x1
+        t30 = Kg8*x2
+        t31 = Kg14*x3
+        t32 = Kg19*x4
+        t33 = Kg24*x5
+        t34 = Kg4*x1
+        t35 = Kg9*x2
+        t36 = (0.5)*x1*(t11 + t12 + t13 + t14 + t15) + (0.5)*x2*(t16 + t17 + t18 + t19 + t20) + (0.5)*x3*(t21 + t22 + t23 + t24 + t25) + (0.5)*x4*(t26 + t27 + t28 + t29 + t30) + (0.5)*x5*(t31 + t32 + t33 + t34 + t35)
+        t37 = load0*t36
+        t38 = t10 - t37 + t8
+        t39 = load1*rig1
+        t40 = load0*t9
+        t41 = -t7
+        t42 = load1*t36
+        t44 = (v0*v0)
+        t45 = Ks0*x1
+        t46 = Ks1*x2
+        t47 = Ks2*x3
+        t48 = Ks3*x4
+        t49 = Ks4*x5
+        t50 = -2.0*t45 - 2.0*t46 - 2.0*t47 - 2.0*t48 - 2.0*t49
+        t51 = dir0*load1 - dir1*load0
+        t52 = -t0
+        t53 = dir0*t52 - dir1*phi0
+        t54 = dir0*phi0 + dir1*t52
+        t55 = 2.0*t11 + 2.0*t12 + 2.0*t13 + 2.0*t14 + 2.0*t15
+        t56 = dir0*load0 + dir1*load1
+        t57 = (0.5)*t56
+        t58 = G0*t51 + load2*t53 + load3*t54 - t55*t57 - w2_0*x1
+        t59 = Ks1*x1
+        t60 = Ks6*x2
+        t61 = Ks7*x3
+        t62 = Ks8*x4
+        t63 = Ks9*x5
+        t64 = -2.0*t59 - 2.0*t60 - 2.0*t61 - 2.0*t62 - 2.0*t63
+        t65 = -t1
+        t66 = dir0*t65 - dir1*phi1
+        t67 = dir0*phi1 + dir1*t65
+        t68 = 2.0*t16 + 2.0*t17 + 2.0*t18 + 2.0*t19 + 2.0*t20
+        t69 = G1*t51 + load2*t66 + load3*t67 - t57*t68 - w2_1*x2
+        t70 = Ks12*x3
+        t71 = Ks13*x4
+        t72 = Ks14*x5
+        t73 = Ks2*x1
+        t74 = Ks7*x2
+        t75 = -2.0*t70 - 2.0*t71 - 2.0*t72 - 2.0*t73 - 2.0*t74
+        t76 = -t2
+        t77 = dir0*t76 - dir1*phi2
+        t78 = dir0*phi2 + dir1*t76
+        t79 = 2.0*t21 + 2.0*t22 + 2.0*t23 + 2.0*t24 + 2.0*t25
+        t80 = G2*t51 + load2*t77 + load3*t78 - t57*t79 - w2_2*x3
+        t81 = Ks13*x3
+        t82 = Ks18*x4
+        t83 = Ks19*x5
+        t84 = Ks3*x1
+        t85 = Ks8*x2
+        t86 = -2.0*t81 - 2.0*t82 - 2.0*t83 - 2.0*t84 - 2.0*t85
+        t87 = -t3
+        t88 = dir0*t87 - dir1*phi3
+        t89 = dir0*phi3 + dir1*t87
+        t90 = 2.0*t26 + 2.0*t27 + 2.0*t28 + 2.0*t29 + 2.0*t30
+        t91 = G3*t51 + load2*t88 + load3*t89 - t57*t90 - w2_3*x4
+        t92 = Ks14*x3
+        t93 = Ks19*x4
+        t94 = Ks24*x5
+        t95 = Ks4*x1
+        t96 = Ks9*x2
+        t97 = -2.0*t92 - 2.0*t93 - 2.0*t94 - 2.0*t95 - 2.0*t96
+        t98 = -t4
+        t99 = dir0*t98 - dir1*phi4
+        t100 = dir0*phi4 + dir1*t98
+        t101 = 2.0*t31 + 2.0*t32 + 2.0*t33 + 2.0*t34 + 2.0*t35
+        t102 = G4*t51 + load2*t99 + load3*t100 - t101*t57 - w2_4*x5
+        t103 = rig2 - x1*(t45 + t46 + t47 + t48 + t49) - x2*(t59 + t60 + t61 + t62 + t63) - x3*(t70 + t71 + t72 + t73 + t74) - x4*(t81 + t82 + t83 + t84 + t85) - x5*(t92 + t93 + t94 + t95 + t96)
+        t104 = c0*v1 + c1*v2 + c2*v3 + c3*v4 + c4*v5
+        t105 = t103*v0 + t104
+        t106 = c0*v0 + v1
+        t107 = c1*v0 + v2
+        t108 = c2*v0 + v3
+        t109 = c3*v0 + v4
+        t110 = c4*v0 + v5
+        t116 = dir0*t6 - dir1*t7
+        t117 = dir1*t6
+        t118 = (0.5)*t44
+        momentum_rate_0 = dir0*(t39 - t40 - t42) - dir1*t38 + load2*(dir0*t41 - t117) + load3*t116
+        momentum_rate_1 = t118*t50 + t58
+        momentum_rate_2 = t118*t64 + t69
+        momentum_rate_3 = t118*t75 + t80
+        momentum_rate_4 = t118*t86 + t91
+        momentum_rate_5 = t102 + t118*t97
+        total_energy_0 = -load2*(R0 + t116) - load3*(R1 + dir0*t7 + t117) - rig0*(R0*load0 + R1*load1) - rig1*t56 + t103*t118 + t104*v0 + t36*t56 - t51*t9 + (0.5)*(v1*v1) + (0.5)*(v2*v2) + (0.5)*(v3*v3) + (0.5)*(v4*v4) + (0.5)*(v5*v5) + (0.5)*w2_0*(x1*x1) + (0.5)*w2_1*(x2*x2) + (0.5)*w2_2*(x3*x3) + (0.5)*w2_3*(x4*x4) + (0.5)*w2_4*(x5*x5)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((6, stop - start))
+        momentum_rows[0] = t105
+        momentum_rows[1] = t106
+        momentum_rows[2] = t107
+        momentum_rows[3] = t108
+        momentum_rows[4] = t109
+        momentum_rows[5] = t110
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 6)
+        momentum_rate_rows = np.empty((6, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate_rows[2] = momentum_rate_2
+        momentum_rate_rows[3] = momentum_rate_3
+        momentum_rate_rows[4] = momentum_rate_4
+        momentum_rate_rows[5] = momentum_rate_5
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 6)
+        if energy_gradient is not None:
+            t43 = load2*t41 + load3*t6 + t39 - t40 - t42
+            energy_gradient_0 = -dir0*t43 - dir1*(-load2*t6 - load3*t7 - t38)
+            energy_gradient_1 = (0.5)*t44*t50 - t58
+            energy_gradient_2 = (0.5)*t44*t64 - t69
+            energy_gradient_3 = (0.5)*t44*t75 - t80
+            energy_gradient_4 = (0.5)*t44*t86 - t91
+            energy_gradient_5 = -t102 + (0.5)*t44*t97
+            energy_gradient_rows = np.empty((12, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = energy_gradient_2
+            energy_gradient_rows[3] = energy_gradient_3
+            energy_gradient_rows[4] = energy_gradient_4
+            energy_gradient_rows[5] = energy_gradient_5
+            energy_gradient_rows[6] = t105
+            energy_gradient_rows[7] = t106
+            energy_gradient_rows[8] = t107
+            energy_gradient_rows[9] = t108
+            energy_gradient_rows[10] = t109
+            energy_gradient_rows[11] = t110
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 12)
+        if momentum_jacobian is not None:
+            t111 = t50*v0
+            t112 = t64*v0
+            t113 = t75*v0
+            t114 = t86*v0
+            t115 = t97*v0
+            momentum_jacobian_rows = np.empty((72, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t111
+            momentum_jacobian_rows[2] = t112
+            momentum_jacobian_rows[3] = t113
+            momentum_jacobian_rows[4] = t114
+            momentum_jacobian_rows[5] = t115
+            momentum_jacobian_rows[6] = t103
+            momentum_jacobian_rows[7] = c0
+            momentum_jacobian_rows[8] = c1
+            momentum_jacobian_rows[9] = c2
+            momentum_jacobian_rows[10] = c3
+            momentum_jacobian_rows[11] = c4
+            momentum_jacobian_rows[12] = 0.0
+            momentum_jacobian_rows[13] = 0.0
+            momentum_jacobian_rows[14] = 0.0
+            momentum_jacobian_rows[15] = 0.0
+            momentum_jacobian_rows[16] = 0.0
+            momentum_jacobian_rows[17] = 0.0
+            momentum_jacobian_rows[18] = c0
+            momentum_jacobian_rows[19] = 1.0
+            momentum_jacobian_rows[20] = 0.0
+            momentum_jacobian_rows[21] = 0.0
+            momentum_jacobian_rows[22] = 0.0
+            momentum_jacobian_rows[23] = 0.0
+            momentum_jacobian_rows[24] = 0.0
+            momentum_jacobian_rows[25] = 0.0
+            momentum_jacobian_rows[26] = 0.0
+            momentum_jacobian_rows[27] = 0.0
+            momentum_jacobian_rows[28] = 0.0
+            momentum_jacobian_rows[29] = 0.0
+            momentum_jacobian_rows[30] = c1
+            momentum_jacobian_rows[31] = 0.0
+            momentum_jacobian_rows[32] = 1.0
+            momentum_jacobian_rows[33] = 0.0
+            momentum_jacobian_rows[34] = 0.0
+            momentum_jacobian_rows[35] = 0.0
+            momentum_jacobian_rows[36] = 0.0
+            momentum_jacobian_rows[37] = 0.0
+            momentum_jacobian_rows[38] = 0.0
+            momentum_jacobian_rows[39] = 0.0
+            momentum_jacobian_rows[40] = 0.0
+            momentum_jacobian_rows[41] = 0.0
+            momentum_jacobian_rows[42] = c2
+            momentum_jacobian_rows[43] = 0.0
+            momentum_jacobian_rows[44] = 0.0
+            momentum_jacobian_rows[45] = 1.0
+            momentum_jacobian_rows[46] = 0.0
+            momentum_jacobian_rows[47] = 0.0
+            momentum_jacobian_rows[48] = 0.0
+            momentum_jacobian_rows[49] = 0.0
+            momentum_jacobian_rows[50] = 0.0
+            momentum_jacobian_rows[51] = 0.0
+            momentum_jacobian_rows[52] = 0.0
+            momentum_jacobian_rows[53] = 0.0
+            momentum_jacobian_rows[54] = c3
+            momentum_jacobian_rows[55] = 0.0
+            momentum_jacobian_rows[56] = 0.0
+            momentum_jacobian_rows[57] = 0.0
+            momentum_jacobian_rows[58] = 1.0
+            momentum_jacobian_rows[59] = 0.0
+            momentum_jacobian_rows[60] = 0.0
+            momentum_jacobian_rows[61] = 0.0
+            momentum_jacobian_rows[62] = 0.0
+            momentum_jacobian_rows[63] = 0.0
+            momentum_jacobian_rows[64] = 0.0
+            momentum_jacobian_rows[65] = 0.0
+            momentum_jacobian_rows[66] = c4
+            momentum_jacobian_rows[67] = 0.0
+            momentum_jacobian_rows[68] = 0.0
+            momentum_jacobian_rows[69] = 0.0
+            momentum_jacobian_rows[70] = 0.0
+            momentum_jacobian_rows[71] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 6, 12)
+        if rate_jacobian is not None:
+            t43 = load2*t41 + load3*t6 + t39 - t40 - t42
+            t111 = t50*v0
+            t112 = t64*v0
+            t113 = t75*v0
+            t114 = t86*v0
+            t115 = t97*v0
+            t119 = (0.5)*t55
+            t120 = G0*load0 + load1*t119
+            t121 = G0*load1 - load0*t119
+            t122 = (0.5)*t68
+            t123 = G1*load0 + load1*t122
+            t124 = G1*load1 - load0*t122
+            t125 = (0.5)*t79
+            t126 = G2*load0 + load1*t125
+            t127 = G2*load1 - load0*t125
+            t128 = (0.5)*t90
+            t129 = G3*load0 + load1*t128
+            t130 = G3*load1 - load0*t128
+            t131 = (0.5)*t101
+            t132 = G4*load0 + load1*t131
+            t133 = G4*load1 - load0*t131
+            t134 = dir0*load2
+            t135 = dir1*load3
+            t136 = -Kf1*t134 - Kf1*t135 - Kg1*t56 - Ks1*t44
+            t137 = -Kf2*t134 - Kf2*t135 - Kg2*t56 - Ks2*t44
+            t138 = -Kf3*t134 - Kf3*t135 - Kg3*t56 - Ks3*t44
+            t139 = -Kf4*t134 - Kf4*t135 - Kg4*t56 - Ks4*t44
+            t140 = -Kf7*t134 - Kf7*t135 - Kg7*t56 - Ks7*t44
+            t141 = -Kf8*t134 - Kf8*t135 - Kg8*t56 - Ks8*t44
+            t142 = -Kf9*t134 - Kf9*t135 - Kg9*t56 - Ks9*t44
+            t143 = -Kf13*t134 - Kf13*t135 - Kg13*t56 - Ks13*t44
+            t144 = -Kf14*t134 - Kf14*t135 - Kg14*t56 - Ks14*t44
+            t145 = -Kf19*t134 - Kf19*t135 - Kg19*t56 - Ks19*t44
+            rate_jacobian_0_0 = dir0*(load2*t5 + load3*t41 - t10 + t37 - t8) - dir1*t43
+            rate_jacobian_0_1 = -dir0*t120 - dir1*t121 - load2*t54 + load3*t53
+            rate_jacobian_0_2 = -dir0*t123 - dir1*t124 - load2*t67 + load3*t66
+            rate_jacobian_0_3 = -dir0*t126 - dir1*t127 - load2*t78 + load3*t77
+            rate_jacobian_0_4 = -dir0*t129 - dir1*t130 - load2*t89 + load3*t88
+            rate_jacobian_0_5 = -dir0*t132 - dir1*t133 - load2*t100 + load3*t99
+            rate_jacobian_1_0 = dir0*(-load2*phi0 + load3*t52 - t120) - dir1*(load2*t52 + load3*phi0 + t121)
+            rate_jacobian_1_1 = -Kf0*t134 - Kf0*t135 - Kg0*t56 - Ks0*t44 - w2_0
+            rate_jacobian_2_0 = dir0*(-load2*phi1 + load3*t65 - t123) - dir1*(load2*t65 + load3*phi1 + t124)
+            rate_jacobian_2_2 = -Kf6*t134 - Kf6*t135 - Kg6*t56 - Ks6*t44 - w2_1
+            rate_jacobian_3_0 = dir0*(-load2*phi2 + load3*t76 - t126) - dir1*(load2*t76 + load3*phi2 + t127)
+            rate_jacobian_3_3 = -Kf12*t134 - Kf12*t135 - Kg12*t56 - Ks12*t44 - w2_2
+            rate_jacobian_4_0 = dir0*(-load2*phi3 + load3*t87 - t129) - dir1*(load2*t87 + load3*phi3 + t130)
+            rate_jacobian_4_4 = -Kf18*t134 - Kf18*t135 - Kg18*t56 - Ks18*t44 - w2_3
+            rate_jacobian_5_0 = dir0*(-load2*phi4 + load3*t98 - t132) - dir1*(load2*t98 + load3*phi4 + t133)
+            rate_jacobian_5_5 = -Kf24*t134 - Kf24*t135 - Kg24*t56 - Ks24*t44 - w2_4
+            rate_jacobian_rows = np.empty((72, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = rate_jacobian_0_2
+            rate_jacobian_rows[3] = rate_jacobian_0_3
+            rate_jacobian_rows[4] = rate_jacobian_0_4
+            rate_jacobian_rows[5] = rate_jacobian_0_5
+            rate_jacobian_rows[6] = 0.0
+            rate_jacobian_rows[7] = 0.0
+            rate_jacobian_rows[8] = 0.0
+            rate_jacobian_rows[9] = 0.0
+            rate_jacobian_rows[10] = 0.0
+            rate_jacobian_rows[11] = 0.0
+            rate_jacobian_rows[12] = rate_jacobian_1_0
+            rate_jacobian_rows[13] = rate_jacobian_1_1
+            rate_jacobian_rows[14] = t136
+            rate_jacobian_rows[15] = t137
+            rate_jacobian_rows[16] = t138
+            rate_jacobian_rows[17] = t139
+            rate_jacobian_rows[18] = t111
+            rate_jacobian_rows[19] = 0.0
+            rate_jacobian_rows[20] = 0.0
+            rate_jacobian_rows[21] = 0.0
+            rate_jacobian_rows[22] = 0.0
+            rate_jacobian_rows[23] = 0.0
+            rate_jacobian_rows[24] = rate_jacobian_2_0
+            rate_jacobian_rows[25] = t136
+            rate_jacobian_rows[26] = rate_jacobian_2_2
+            rate_jacobian_rows[27] = t140
+            rate_jacobian_rows[28] = t141
+            rate_jacobian_rows[29] = t142
+            rate_jacobian_rows[30] = t112
+            rate_jacobian_rows[31] = 0.0
+            rate_jacobian_rows[32] = 0.0
+            rate_jacobian_rows[33] = 0.0
+            rate_jacobian_rows[34] = 0.0
+            rate_jacobian_rows[35] = 0.0
+            rate_jacobian_rows[36] = rate_jacobian_3_0
+            rate_jacobian_rows[37] = t137
+            rate_jacobian_rows[38] = t140
+            rate_jacobian_rows[39] = rate_jacobian_3_3
+            rate_jacobian_rows[40] = t143
+            rate_jacobian_rows[41] = t144
+            rate_jacobian_rows[42] = t113
+            rate_jacobian_rows[43] = 0.0
+            rate_jacobian_rows[44] = 0.0
+            rate_jacobian_rows[45] = 0.0
+            rate_jacobian_rows[46] = 0.0
+            rate_jacobian_rows[47] = 0.0
+            rate_jacobian_rows[48] = rate_jacobian_4_0
+            rate_jacobian_rows[49] = t138
+            rate_jacobian_rows[50] = t141
+            rate_jacobian_rows[51] = t143
+            rate_jacobian_rows[52] = rate_jacobian_4_4
+            rate_jacobian_rows[53] = t145
+            rate_jacobian_rows[54] = t114
+            rate_jacobian_rows[55] = 0.0
+            rate_jacobian_rows[56] = 0.0
+            rate_jacobian_rows[57] = 0.0
+            rate_jacobian_rows[58] = 0.0
+            rate_jacobian_rows[59] = 0.0
+            rate_jacobian_rows[60] = rate_jacobian_5_0
+            rate_jacobian_rows[61] = t139
+            rate_jacobian_rows[62] = t142
+            rate_jacobian_rows[63] = t144
+            rate_jacobian_rows[64] = t145
+            rate_jacobian_rows[65] = rate_jacobian_5_5
+            rate_jacobian_rows[66] = t115
+            rate_jacobian_rows[67] = 0.0
+            rate_jacobian_rows[68] = 0.0
+            rate_jacobian_rows[69] = 0.0
+            rate_jacobian_rows[70] = 0.0
+            rate_jacobian_rows[71] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 6, 12)
+
+
+def hamiltonian_6(state, rate, direction, root, loads, beam_length, rigid, frequencies_squared, coupling, gravity_modes, tip_modes, spin, gravity_stiffness, foreshortening, total_energy, momentum, momentum_rate, energy_gradient=None, momentum_jacobian=None, rate_jacobian=None):
+    """Energy, momentum and their derivatives of the floating-frame beam with 6 modes.
+
+state: (n, 7) [theta, q_1..q_n] (theta unused: see direction)
+rate: (n, 7) [theta', q_1'..q_n']
+direction: (n, 2) [cos theta, sin theta] of the frame
+root: (n, 2) root position R0 (m)
+loads: (n, 4) [g_x, g_y, F_x, F_y]: gravity, tip force
+beam_length: (n) beam length (m)
+rigid: (n, 3) [mass, first moment, polar moment]
+frequencies_squared: (n, 6) omega_i^2 (mass-normalized modes)
+coupling: (n, 6) modal rotation coupling
+gravity_modes: (n, 6) modal transverse gravity load
+tip_modes: (n, 6) mode values at the tip
+spin: (n, 36) modal spin stiffness (symmetric)
+gravity_stiffness: (n, 36) modal gravity stiffness
+foreshortening: (n, 36) modal tip foreshortening
+total_energy: (n, 1) E = T + U + U_g - F . r_tip (J)
+momentum: (n, 7) p = M x' = dL/dx'
+momentum_rate: (n, 7) dp/dt = dL/dx + Q
+energy_gradient: (n, 14) dE / d[x, x'] (optional)
+momentum_jacobian: (n, 7, 14) dp / d[x, x'] (optional)
+rate_jacobian: (n, 7, 14) d(dp/dt) / d[x, x'] (optional)
+"""
+    n = state.shape[0]
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        state_rows = np.ascontiguousarray(state[start:stop].T)
+        x1 = state_rows[1]
+        x2 = state_rows[2]
+        x3 = state_rows[3]
+        x4 = state_rows[4]
+        x5 = state_rows[5]
+        x6 = state_rows[6]
+        rate_rows = np.ascontiguousarray(rate[start:stop].T)
+        v0 = rate_rows[0]
+        v1 = rate_rows[1]
+        v2 = rate_rows[2]
+        v3 = rate_rows[3]
+        v4 = rate_rows[4]
+        v5 = rate_rows[5]
+        v6 = rate_rows[6]
+        direction_rows = np.ascontiguousarray(direction[start:stop].T)
+        dir0 = direction_rows[0]
+        dir1 = direction_rows[1]
+        root_rows = np.ascontiguousarray(root[start:stop].T)
+        R0 = root_rows[0]
+        R1 = root_rows[1]
+        loads_rows = np.ascontiguousarray(loads[start:stop].T)
+        load0 = loads_rows[0]
+        load1 = loads_rows[1]
+        load2 = loads_rows[2]
+        load3 = loads_rows[3]
+        L = beam_length[start:stop]
+        rigid_rows = np.ascontiguousarray(rigid[start:stop].T)
+        rig0 = rigid_rows[0]
+        rig1 = rigid_rows[1]
+        rig2 = rigid_rows[2]
+        frequencies_squared_rows = np.ascontiguousarray(frequencies_squared[start:stop].T)
+        w2_0 = frequencies_squared_rows[0]
+        w2_1 = frequencies_squared_rows[1]
+        w2_2 = frequencies_squared_rows[2]
+        w2_3 = frequencies_squared_rows[3]
+        w2_4 = frequencies_squared_rows[4]
+        w2_5 = frequencies_squared_rows[5]
+        coupling_rows = np.ascontiguousarray(coupling[start:stop].T)
+        c0 = coupling_rows[0]
+        c1 = coupling_rows[1]
+        c2 = coupling_rows[2]
+        c3 = coupling_rows[3]
+        c4 = coupling_rows[4]
+        c5 = coupling_rows[5]
+        gravity_modes_rows = np.ascontiguousarray(gravity_modes[start:stop].T)
+        G0 = gravity_modes_rows[0]
+        G1 = gravity_modes_rows[1]
+        G2 = gravity_modes_rows[2]
+        G3 = gravity_modes_rows[3]
+        G4 = gravity_modes_rows[4]
+        G5 = gravity_modes_rows[5]
+        tip_modes_rows = np.ascontiguousarray(tip_modes[start:stop].T)
+        phi0 = tip_modes_rows[0]
+        phi1 = tip_modes_rows[1]
+        phi2 = tip_modes_rows[2]
+        phi3 = tip_modes_rows[3]
+        phi4 = tip_modes_rows[4]
+        phi5 = tip_modes_rows[5]
+        spin_rows = np.ascontiguousarray(spin[start:stop].T)
+        Ks0 = spin_rows[0]
+        Ks1 = spin_rows[1]
+        Ks2 = spin_rows[2]
+        Ks3 = spin_rows[3]
+        Ks4 = spin_rows[4]
+        Ks5 = spin_rows[5]
+        Ks7 = spin_rows[7]
+        Ks8 = spin_rows[8]
+        Ks9 = spin_rows[9]
+        Ks10 = spin_rows[10]
+        Ks11 = spin_rows[11]
+        Ks14 = spin_rows[14]
+        Ks15 = spin_rows[15]
+        Ks16 = spin_rows[16]
+        Ks17 = spin_rows[17]
+        Ks21 = spin_rows[21]
+        Ks22 = spin_rows[22]
+        Ks23 = spin_rows[23]
+        Ks28 = spin_rows[28]
+        Ks29 = spin_rows[29]
+        Ks35 = spin_rows[35]
+        gravity_stiffness_rows = np.ascontiguousarray(gravity_stiffness[start:stop].T)
+        Kg0 = gravity_stiffness_rows[0]
+        Kg1 = gravity_stiffness_rows[1]
+        Kg2 = gravity_stiffness_rows[2]
+        Kg3 = gravity_stiffness_rows[3]
+        Kg4 = gravity_stiffness_rows[4]
+        Kg5 = gravity_stiffness_rows[5]
+        Kg7 = gravity_stiffness_rows[7]
+        Kg8 = gravity_stiffness_rows[8]
+        Kg9 = gravity_stiffness_rows[9]
+        Kg10 = gravity_stiffness_rows[10]
+        Kg11 = gravity_stiffness_rows[11]
+        Kg14 = gravity_stiffness_rows[14]
+        Kg15 = gravity_stiffness_rows[15]
+        Kg16 = gravity_stiffness_rows[16]
+        Kg17 = gravity_stiffness_rows[17]
+        Kg21 = gravity_stiffness_rows[21]
+        Kg22 = gravity_stiffness_rows[22]
+        Kg23 = gravity_stiffness_rows[23]
+        Kg28 = gravity_stiffness_rows[28]
+        Kg29 = gravity_stiffness_rows[29]
+        Kg35 = gravity_stiffness_rows[35]
+        foreshortening_rows = np.ascontiguousarray(foreshortening[start:stop].T)
+        Kf0 = foreshortening_rows[0]
+        Kf1 = foreshortening_rows[1]
+        Kf2 = foreshortening_rows[2]
+        Kf3 = foreshortening_rows[3]
+        Kf4 = foreshortening_rows[4]
+        Kf5 = foreshortening_rows[5]
+        Kf7 = foreshortening_rows[7]
+        Kf8 = foreshortening_rows[8]
+        Kf9 = foreshortening_rows[9]
+        Kf10 = foreshortening_rows[10]
+        Kf11 = foreshortening_rows[11]
+        Kf14 = foreshortening_rows[14]
+        Kf15 = foreshortening_rows[15]
+        Kf16 = foreshortening_rows[16]
+        Kf17 = foreshortening_rows[17]
+        Kf21 = foreshortening_rows[21]
+        Kf22 = foreshortening_rows[22]
+        Kf23 = foreshortening_rows[23]
+        Kf28 = foreshortening_rows[28]
+        Kf29 = foreshortening_rows[29]
+        Kf35 = foreshortening_rows[35]
+        t0 = Kf0*x1 + Kf1*x2 + Kf2*x3 + Kf3*x4 + Kf4*x5 + Kf5*x6
+        t1 = Kf1*x1 + Kf10*x5 + Kf11*x6 + Kf7*x2 + Kf8*x3 + Kf9*x4
+        t2 = Kf14*x3 + Kf15*x4 + Kf16*x5 + Kf17*x6 + Kf2*x1 + Kf8*x2
+        t3 = Kf15*x3 + Kf21*x4 + Kf22*x5 + Kf23*x6 + Kf3*x1 + Kf9*x2
+        t4 = Kf10*x2 + Kf16*x3 + Kf22*x4 + Kf28*x5 + Kf29*x6 + Kf4*x1
+        t5 = Kf11*x2 + Kf17*x3 + Kf23*x4 + Kf29*x5 + Kf35*x6 + Kf5*x1
+        t6 = -L + (0.5)*t0*x1 + (0.5)*t1*x2 + (0.5)*t2*x3 + (0.5)*t3*x4 + (0.5)*t4*x5 + (0.5)*t5*x6
+        t7 = -t6
+        t8 = phi0*x1 + phi1*x2 + phi2*x3 + phi3*x4 + phi4*x5 + phi5*x6
+        t9 = load0*rig1
+        t10 = G0*x1 + G1*x2 + G2*x3 + G3*x4 + G4*x5 + G5*x6
+        t11 = load1*t10
+        t12 = Kg0*x1
+        t13 = Kg1*x2
+        t14 = Kg2*x3
+        t15 = Kg3*x4
+        t16 = Kg4*x5
+        t17 = Kg5*x6
+        t18 = Kg1*x1
+        t19 = Kg10*x5
+        t20 = Kg11*x6
+        t21 = Kg7*x2
+        t22 = Kg8*x3
+        t23 = Kg9*x4
+        t24 = Kg14*x3
+        t25 = Kg15*x4
+        t26 = Kg16*x5
+        t27 = Kg17*x6
+        t28 = Kg2*x1
+        t29 = Kg8*x2
+        t30 = Kg15*x3
+        t31 = Kg21*x4
+        t32 = Kg22*x5
+        t33 = Kg23*x6
+        t34 = Kg3*x1
+        t35 = Kg9*x2
+        t36 = Kg10*x2
+        t37 = Kg16*x3
+        t38 = Kg22*x4
+        t39 = Kg28*x5
+        t40 = Kg29*x6
+        t41 = Kg4*x1
+        t42 = Kg11*x2
+        t43 = Kg17*x3
+        t44 = Kg23*x4
+        t45 = Kg29*x5
+        t46 = Kg35*x6
+        t47 = Kg5*x1
+        t48 = (0.5)*x1*(t12 + t13 + t14 + t15 + t16 + t17) + (0.5)*x2*(t18 + t19 + t20 + t21 + t22 + t23) + (0.5)*x3*(t24 + t25 + t26 + t27 + t28 + t29) + (0.5)*x4*(t30 + t31 + t32 + t33 + t34 + t35) + (0.5)*x5*(t36 + t37 + t38 + t39 + t40 + t41) + (0.5)*x6*(t42 + t43 + t44 + t45 + t46 + t47)
+        t49 = load0*t48
+        t50 = t11 - t49 + t9
+        t51 = load1*rig1
+        t52 = load0*t10
+        t53 = -t8
+        t54 = load1*t48
+        t56 = (v0*v0)
+        t57 = Ks0*x1
+        t58 = Ks1*x2
+        t59 = Ks2*x3
+        t60 = Ks3*x4
+        t61 = Ks4*x5
+        t62 = Ks5*x6
+        t63 = -2.0*t57 - 2.0*t58 - 2.0*t59 - 2.0*t60 - 2.0*t61 - 2.0*t62
+        t64 = dir0*load1 - dir1*load0
+        t65 = -t0
+        t66 = dir0*t65 - dir1*phi0
+        t67 = dir0*phi0 + dir1*t65
+        t68 = 2.0*t12 + 2.0*t13 + 2.0*t14 + 2.0*t15 + 2.0*t16 + 2.0*t17
+        t69 = dir0*load0 + dir1*load1
+        t70 = (0.5)*t69
+        t71 = G0*t64 + load2*t66 + load3*t67 - t68*t70 - w2_0*x1
+        t72 = Ks1*x1
+        t73 = Ks10*x5
+        t74 = Ks11*x6
+        t75 = Ks7*x2
+        t76 = Ks8*x3
+        t77 = Ks9*x4
+        t78 = -2.0*t72 - 2.0*t73 - 2.0*t74 - 2.0*t75 - 2.0*t76 - 2.0*t77
+        t79 = -t1
+        t80 = dir0*t79 - dir1*phi1
+        t81 = dir0*phi1 + dir1*t79
+        t82 = 2.0*t18 + 2.0*t19 + 2.0*t20 + 2.0*t21 + 2.0*t22 + 2.0*t23
+        t83 = G1*t64 + load2*t80 + load3*t81 - t70*t82 - w2_1*x2
+        t84 = Ks14*x3
+        t85 = Ks15*x4
+        t86 = Ks16*x5
+        t87 = Ks17*x6
+        t88 = Ks2*x1
+        t89 = Ks8*x2
+        t90 = -2.0*t84 - 2.0*t85 - 2.0*t86 - 2.0*t87 - 2.0*t88 - 2.0*t89
+        t91 = -t2
+        t92 = dir0*t91 - dir1*phi2
+        t93 = dir0*phi2 + dir1*t91
+        t94 = 2.0*t24 + 2.0*t25 + 2.0*t26 + 2.0*t27 + 2.0*t28 + 2.0*t29
+        t95 = G2*t64 + load2*t92 + load3*t93 - t70*t94 - w2_2*x3
+        t96 = Ks15*x3
+        t97 = Ks21*x4
+        t98 = Ks22*x5
+        t99 = Ks23*x6
+        t100 = Ks3*x1
+        t101 = Ks9*x2
+        t102 = -2.0*t100 - 2.0*t101 - 2.0*t96 - 2.0*t97 - 2.0*t98 - 2.0*t99
+        t103 = -t3
+        t104 = dir0*t103 - dir1*phi3
+        t105 = dir0*phi3 + dir1*t103
+        t106 = 2.0*t30 + 2.0*t31 + 2.0*t32 + 2.0*t33 + 2.0*t34 + 2.0*t35
+        t107 = G3*t64 + load2*t104 + load3*t105 - t106*t70 - w2_3*x4
+        t108 = Ks10*x2
+        t109 = Ks16*x3
+        t110 = Ks22*x4
+        t111 = Ks28*x5
+        t112 = Ks29*x6
+        t113 = Ks4*x1
+        t114 = -2.0*t108 - 2.0*t109 - 2.0*t110 - 2.0*t111 - 2.0*t112 - 2.0*t113
+        t115 = -t4
+        t116 = dir0*t115 - dir1*phi4
+        t117 = dir0*phi4 + dir1*t115
+        t118 = 2.0*t36 + 2.0*t37 + 2.0*t38 + 2.0*t39 + 2.0*t40 + 2.0*t41
+        t119 = G4*t64 + load2*t116 + load3*t117 - t118*t70 - w2_4*x5
+        t120 = Ks11*x2
+        t121 = Ks17*x3
+        t122 = Ks23*x4
+        t123 = Ks29*x5
+        t124 = Ks35*x6
+        t125 = Ks5*x1
+        t126 = -2.0*t120 - 2.0*t121 - 2.0*t122 - 2.0*t123 - 2.0*t124 - 2.0*t125
+        t127 = -t5
+        t128 = dir0*t127 - dir1*phi5
+        t129 = dir0*phi5 + dir1*t127
+        t130 = 2.0*t42 + 2.0*t43 + 2.0*t44 + 2.0*t45 + 2.0*t46 + 2.0*t47
+        t131 = G5*t64 + load2*t128 + load3*t129 - t130*t70 - w2_5*x6
+        t132 = rig2 - x1*(t57 + t58 + t59 + t60 + t61 + t62) - x2*(t72 + t73 + t74 + t75 + t76 + t77) - x3*(t84 + t85 + t86 + t87 + t88 + t89) - x4*(t100 + t101 + t96 + t97 + t98 + t99) - x5*(t108 + t109 + t110 + t111 + t112 + t113) - x6*(t120 + t121 + t122 + t123 + t124 + t125)
+        t133 = c0*v1 + c1*v2 + c2*v3 + c3*v4 + c4*v5 + c5*v6
+        t134 = t132*v0 + t133
+        t135 = c0*v0 + v1
+        t136 = c1*v0 + v2
+        t137 = c2*v0 + v3
+        t138 = c3*v0 + v4
+        t139 = c4*v0 + v5
+        t140 = c5*v0 + v6
+        t147 = dir0*t7 - dir1*t8
+        t148 = dir1*t7
+        t149 = (0.5)*t56
+        momentum_rate_0 = dir0*(t51 - t52 - t54) - dir1*t50 + load2*(dir0*t53 - t148) + load3*t147
+        momentum_rate_1 = t149*t63 + t71
+        momentum_rate_2 = t149*t78 + t83
+        momentum_rate_3 = t149*t90 + t95
+        momentum_rate_4 = t102*t149 + t107
+        momentum_rate_5 = t114*t149 + t119
+        momentum_rate_6 = t126*t149 + t131
+        total_energy_0 = -load2*(R0 + t147) - load3*(R1 + dir0*t8 + t148) - rig0*(R0*load0 + R1*load1) - rig1*t69 - t10*t64 + t132*t149 + t133*v0 + t48*t69 + (0.5)*(v1*v1) + (0.5)*(v2*v2) + (0.5)*(v3*v3) + (0.5)*(v4*v4) + (0.5)*(v5*v5) + (0.5)*(v6*v6) + (0.5)*w2_0*(x1*x1) + (0.5)*w2_1*(x2*x2) + (0.5)*w2_2*(x3*x3) + (0.5)*w2_3*(x4*x4) + (0.5)*w2_4*(x5*x5) + (0.5)*w2_5*(x6*x6)
+        total_energy_rows = np.empty((1, stop - start))
+        total_energy_rows[0] = total_energy_0
+        total_energy[start:stop] = total_energy_rows.T.reshape(stop - start, 1)
+        momentum_rows = np.empty((7, stop - start))
+        momentum_rows[0] = t134
+        momentum_rows[1] = t135
+        momentum_rows[2] = t136
+        momentum_rows[3] = t137
+        momentum_rows[4] = t138
+        momentum_rows[5] = t139
+        momentum_rows[6] = t140
+        momentum[start:stop] = momentum_rows.T.reshape(stop - start, 7)
+        momentum_rate_rows = np.empty((7, stop - start))
+        momentum_rate_rows[0] = momentum_rate_0
+        momentum_rate_rows[1] = momentum_rate_1
+        momentum_rate_rows[2] = momentum_rate_2
+        momentum_rate_rows[3] = momentum_rate_3
+        momentum_rate_rows[4] = momentum_rate_4
+        momentum_rate_rows[5] = momentum_rate_5
+        momentum_rate_rows[6] = momentum_rate_6
+        momentum_rate[start:stop] = momentum_rate_rows.T.reshape(stop - start, 7)
+        if energy_gradient is not None:
+            t55 = load2*t53 + load3*t7 + t51 - t52 - t54
+            energy_gradient_0 = -dir0*t55 - dir1*(-load2*t7 - load3*t8 - t50)
+            energy_gradient_1 = (0.5)*t56*t63 - t71
+            energy_gradient_2 = (0.5)*t56*t78 - t83
+            energy_gradient_3 = (0.5)*t56*t90 - t95
+            energy_gradient_4 = (0.5)*t102*t56 - t107
+            energy_gradient_5 = (0.5)*t114*t56 - t119
+            energy_gradient_6 = (0.5)*t126*t56 - t131
+            energy_gradient_rows = np.empty((14, stop - start))
+            energy_gradient_rows[0] = energy_gradient_0
+            energy_gradient_rows[1] = energy_gradient_1
+            energy_gradient_rows[2] = energy_gradient_2
+            energy_gradient_rows[3] = energy_gradient_3
+            energy_gradient_rows[4] = energy_gradient_4
+            energy_gradient_rows[5] = energy_gradient_5
+            energy_gradient_rows[6] = energy_gradient_6
+            energy_gradient_rows[7] = t134
+            energy_gradient_rows[8] = t135
+            energy_gradient_rows[9] = t136
+            energy_gradient_rows[10] = t137
+            energy_gradient_rows[11] = t138
+            energy_gradient_rows[12] = t139
+            energy_gradient_rows[13] = t140
+            energy_gradient[start:stop] = energy_gradient_rows.T.reshape(stop - start, 14)
+        if momentum_jacobian is not None:
+            t141 = t63*v0
+            t142 = t78*v0
+            t143 = t90*v0
+            t144 = t102*v0
+            t145 = t114*v0
+            t146 = t126*v0
+            momentum_jacobian_rows = np.empty((98, stop - start))
+            momentum_jacobian_rows[0] = 0.0
+            momentum_jacobian_rows[1] = t141
+            momentum_jacobian_rows[2] = t142
+            momentum_jacobian_rows[3] = t143
+            momentum_jacobian_rows[4] = t144
+            momentum_jacobian_rows[5] = t145
+            momentum_jacobian_rows[6] = t146
+            momentum_jacobian_rows[7] = t132
+            momentum_jacobian_rows[8] = c0
+            momentum_jacobian_rows[9] = c1
+            momentum_jacobian_rows[10] = c2
+            momentum_jacobian_rows[11] = c3
+            momentum_jacobian_rows[12] = c4
+            momentum_jacobian_rows[13] = c5
+            momentum_jacobian_rows[14] = 0.0
+            momentum_jacobian_rows[15] = 0.0
+            momentum_jacobian_rows[16] = 0.0
+            momentum_jacobian_rows[17] = 0.0
+            momentum_jacobian_rows[18] = 0.0
+            momentum_jacobian_rows[19] = 0.0
+            momentum_jacobian_rows[20] = 0.0
+            momentum_jacobian_rows[21] = c0
+            momentum_jacobian_rows[22] = 1.0
+            momentum_jacobian_rows[23] = 0.0
+            momentum_jacobian_rows[24] = 0.0
+            momentum_jacobian_rows[25] = 0.0
+            momentum_jacobian_rows[26] = 0.0
+            momentum_jacobian_rows[27] = 0.0
+            momentum_jacobian_rows[28] = 0.0
+            momentum_jacobian_rows[29] = 0.0
+            momentum_jacobian_rows[30] = 0.0
+            momentum_jacobian_rows[31] = 0.0
+            momentum_jacobian_rows[32] = 0.0
+            momentum_jacobian_rows[33] = 0.0
+            momentum_jacobian_rows[34] = 0.0
+            momentum_jacobian_rows[35] = c1
+            momentum_jacobian_rows[36] = 0.0
+            momentum_jacobian_rows[37] = 1.0
+            momentum_jacobian_rows[38] = 0.0
+            momentum_jacobian_rows[39] = 0.0
+            momentum_jacobian_rows[40] = 0.0
+            momentum_jacobian_rows[41] = 0.0
+            momentum_jacobian_rows[42] = 0.0
+            momentum_jacobian_rows[43] = 0.0
+            momentum_jacobian_rows[44] = 0.0
+            momentum_jacobian_rows[45] = 0.0
+            momentum_jacobian_rows[46] = 0.0
+            momentum_jacobian_rows[47] = 0.0
+            momentum_jacobian_rows[48] = 0.0
+            momentum_jacobian_rows[49] = c2
+            momentum_jacobian_rows[50] = 0.0
+            momentum_jacobian_rows[51] = 0.0
+            momentum_jacobian_rows[52] = 1.0
+            momentum_jacobian_rows[53] = 0.0
+            momentum_jacobian_rows[54] = 0.0
+            momentum_jacobian_rows[55] = 0.0
+            momentum_jacobian_rows[56] = 0.0
+            momentum_jacobian_rows[57] = 0.0
+            momentum_jacobian_rows[58] = 0.0
+            momentum_jacobian_rows[59] = 0.0
+            momentum_jacobian_rows[60] = 0.0
+            momentum_jacobian_rows[61] = 0.0
+            momentum_jacobian_rows[62] = 0.0
+            momentum_jacobian_rows[63] = c3
+            momentum_jacobian_rows[64] = 0.0
+            momentum_jacobian_rows[65] = 0.0
+            momentum_jacobian_rows[66] = 0.0
+            momentum_jacobian_rows[67] = 1.0
+            momentum_jacobian_rows[68] = 0.0
+            momentum_jacobian_rows[69] = 0.0
+            momentum_jacobian_rows[70] = 0.0
+            momentum_jacobian_rows[71] = 0.0
+            momentum_jacobian_rows[72] = 0.0
+            momentum_jacobian_rows[73] = 0.0
+            momentum_jacobian_rows[74] = 0.0
+            momentum_jacobian_rows[75] = 0.0
+            momentum_jacobian_rows[76] = 0.0
+            momentum_jacobian_rows[77] = c4
+            momentum_jacobian_rows[78] = 0.0
+            momentum_jacobian_rows[79] = 0.0
+            momentum_jacobian_rows[80] = 0.0
+            momentum_jacobian_rows[81] = 0.0
+            momentum_jacobian_rows[82] = 1.0
+            momentum_jacobian_rows[83] = 0.0
+            momentum_jacobian_rows[84] = 0.0
+            momentum_jacobian_rows[85] = 0.0
+            momentum_jacobian_rows[86] = 0.0
+            momentum_jacobian_rows[87] = 0.0
+            momentum_jacobian_rows[88] = 0.0
+            momentum_jacobian_rows[89] = 0.0
+            momentum_jacobian_rows[90] = 0.0
+            momentum_jacobian_rows[91] = c5
+            momentum_jacobian_rows[92] = 0.0
+            momentum_jacobian_rows[93] = 0.0
+            momentum_jacobian_rows[94] = 0.0
+            momentum_jacobian_rows[95] = 0.0
+            momentum_jacobian_rows[96] = 0.0
+            momentum_jacobian_rows[97] = 1.0
+            momentum_jacobian[start:stop] = momentum_jacobian_rows.T.reshape(stop - start, 7, 14)
+        if rate_jacobian is not None:
+            t55 = load2*t53 + load3*t7 + t51 - t52 - t54
+            t141 = t63*v0
+            t142 = t78*v0
+            t143 = t90*v0
+            t144 = t102*v0
+            t145 = t114*v0
+            t146 = t126*v0
+            t150 = (0.5)*t68
+            t151 = G0*load0 + load1*t150
+            t152 = G0*load1 - load0*t150
+            t153 = (0.5)*t82
+            t154 = G1*load0 + load1*t153
+            t155 = G1*load1 - load0*t153
+            t156 = (0.5)*t94
+            t157 = G2*load0 + load1*t156
+            t158 = G2*load1 - load0*t156
+            t159 = (0.5)*t106
+            t160 = G3*load0 + load1*t159
+            t161 = G3*load1 - load0*t159
+            t162 = (0.5)*t118
+            t163 = G4*load0 + load1*t162
+            t164 = G4*load1 - load0*t162
+            t165 = (0.5)*t130
+            t166 = G5*load0 + load1*t165
+            t167 = G5*load1 - load0*t165
+            t168 = dir0*load2
+            t169 = dir1*load3
+            t170 = -Kf1*t168 - Kf1*t169 - Kg1*t69 - Ks1*t56
+            t171 = -Kf2*t168 - Kf2*t169 - Kg2*t69 - Ks2*t56
+            t172 = -Kf3*t168 - Kf3*t169 - Kg3*t69 - Ks3*t56
+            t173 = -Kf4*t168 - Kf4*t169 - Kg4*t69 - Ks4*t56
+            t174 = -Kf5*t168 - Kf5*t169 - Kg5*t69 - Ks5*t56
+            t175 = -Kf8*t168 - Kf8*t169 - Kg8*t69 - Ks8*t56
+            t176 = -Kf9*t168 - Kf9*t169 - Kg9*t69 - Ks9*t56
+            t177 = -Kf10*t168 - Kf10*t169 - Kg10*t69 - Ks10*t56
+            t178 = -Kf11*t168 - Kf11*t169 - Kg11*t69 - Ks11*t56
+            t179 = -Kf15*t168 - Kf15*t169 - Kg15*t69 - Ks15*t56
+            t180 = -Kf16*t168 - Kf16*t169 - Kg16*t69 - Ks16*t56
+            t181 = -Kf17*t168 - Kf17*t169 - Kg17*t69 - Ks17*t56
+            t182 = -Kf22*t168 - Kf22*t169 - Kg22*t69 - Ks22*t56
+            t183 = -Kf23*t168 - Kf23*t169 - Kg23*t69 - Ks23*t56
+            t184 = -Kf29*t168 - Kf29*t169 - Kg29*t69 - Ks29*t56
+            rate_jacobian_0_0 = dir0*(load2*t6 + load3*t53 - t11 + t49 - t9) - dir1*t55
+            rate_jacobian_0_1 = -dir0*t151 - dir1*t152 - load2*t67 + load3*t66
+            rate_jacobian_0_2 = -dir0*t154 - dir1*t155 - load2*t81 + load3*t80
+            rate_jacobian_0_3 = -dir0*t157 - dir1*t158 - load2*t93 + load3*t92
+            rate_jacobian_0_4 = -dir0*t160 - dir1*t161 - load2*t105 + load3*t104
+            rate_jacobian_0_5 = -dir0*t163 - dir1*t164 - load2*t117 + load3*t116
+            rate_jacobian_0_6 = -dir0*t166 - dir1*t167 - load2*t129 + load3*t128
+            rate_jacobian_1_0 = dir0*(-load2*phi0 + load3*t65 - t151) - dir1*(load2*t65 + load3*phi0 + t152)
+            rate_jacobian_1_1 = -Kf0*t168 - Kf0*t169 - Kg0*t69 - Ks0*t56 - w2_0
+            rate_jacobian_2_0 = dir0*(-load2*phi1 + load3*t79 - t154) - dir1*(load2*t79 + load3*phi1 + t155)
+            rate_jacobian_2_2 = -Kf7*t168 - Kf7*t169 - Kg7*t69 - Ks7*t56 - w2_1
+            rate_jacobian_3_0 = dir0*(-load2*phi2 + load3*t91 - t157) - dir1*(load2*t91 + load3*phi2 + t158)
+            rate_jacobian_3_3 = -Kf14*t168 - Kf14*t169 - Kg14*t69 - Ks14*t56 - w2_2
+            rate_jacobian_4_0 = dir0*(-load2*phi3 + load3*t103 - t160) - dir1*(load2*t103 + load3*phi3 + t161)
+            rate_jacobian_4_4 = -Kf21*t168 - Kf21*t169 - Kg21*t69 - Ks21*t56 - w2_3
+            rate_jacobian_5_0 = dir0*(-load2*phi4 + load3*t115 - t163) - dir1*(load2*t115 + load3*phi4 + t164)
+            rate_jacobian_5_5 = -Kf28*t168 - Kf28*t169 - Kg28*t69 - Ks28*t56 - w2_4
+            rate_jacobian_6_0 = dir0*(-load2*phi5 + load3*t127 - t166) - dir1*(load2*t127 + load3*phi5 + t167)
+            rate_jacobian_6_6 = -Kf35*t168 - Kf35*t169 - Kg35*t69 - Ks35*t56 - w2_5
+            rate_jacobian_rows = np.empty((98, stop - start))
+            rate_jacobian_rows[0] = rate_jacobian_0_0
+            rate_jacobian_rows[1] = rate_jacobian_0_1
+            rate_jacobian_rows[2] = rate_jacobian_0_2
+            rate_jacobian_rows[3] = rate_jacobian_0_3
+            rate_jacobian_rows[4] = rate_jacobian_0_4
+            rate_jacobian_rows[5] = rate_jacobian_0_5
+            rate_jacobian_rows[6] = rate_jacobian_0_6
+            rate_jacobian_rows[7] = 0.0
+            rate_jacobian_rows[8] = 0.0
+            rate_jacobian_rows[9] = 0.0
+            rate_jacobian_rows[10] = 0.0
+            rate_jacobian_rows[11] = 0.0
+            rate_jacobian_rows[12] = 0.0
+            rate_jacobian_rows[13] = 0.0
+            rate_jacobian_rows[14] = rate_jacobian_1_0
+            rate_jacobian_rows[15] = rate_jacobian_1_1
+            rate_jacobian_rows[16] = t170
+            rate_jacobian_rows[17] = t171
+            rate_jacobian_rows[18] = t172
+            rate_jacobian_rows[19] = t173
+            rate_jacobian_rows[20] = t174
+            rate_jacobian_rows[21] = t141
+            rate_jacobian_rows[22] = 0.0
+            rate_jacobian_rows[23] = 0.0
+            rate_jacobian_rows[24] = 0.0
+            rate_jacobian_rows[25] = 0.0
+            rate_jacobian_rows[26] = 0.0
+            rate_jacobian_rows[27] = 0.0
+            rate_jacobian_rows[28] = rate_jacobian_2_0
+            rate_jacobian_rows[29] = t170
+            rate_jacobian_rows[30] = rate_jacobian_2_2
+            rate_jacobian_rows[31] = t175
+            rate_jacobian_rows[32] = t176
+            rate_jacobian_rows[33] = t177
+            rate_jacobian_rows[34] = t178
+            rate_jacobian_rows[35] = t142
+            rate_jacobian_rows[36] = 0.0
+            rate_jacobian_rows[37] = 0.0
+            rate_jacobian_rows[38] = 0.0
+            rate_jacobian_rows[39] = 0.0
+            rate_jacobian_rows[40] = 0.0
+            rate_jacobian_rows[41] = 0.0
+            rate_jacobian_rows[42] = rate_jacobian_3_0
+            rate_jacobian_rows[43] = t171
+            rate_jacobian_rows[44] = t175
+            rate_jacobian_rows[45] = rate_jacobian_3_3
+            rate_jacobian_rows[46] = t179
+            rate_jacobian_rows[47] = t180
+            rate_jacobian_rows[48] = t181
+            rate_jacobian_rows[49] = t143
+            rate_jacobian_rows[50] = 0.0
+            rate_jacobian_rows[51] = 0.0
+            rate_jacobian_rows[52] = 0.0
+            rate_jacobian_rows[53] = 0.0
+            rate_jacobian_rows[54] = 0.0
+            rate_jacobian_rows[55] = 0.0
+            rate_jacobian_rows[56] = rate_jacobian_4_0
+            rate_jacobian_rows[57] = t172
+            rate_jacobian_rows[58] = t176
+            rate_jacobian_rows[59] = t179
+            rate_jacobian_rows[60] = rate_jacobian_4_4
+            rate_jacobian_rows[61] = t182
+            rate_jacobian_rows[62] = t183
+            rate_jacobian_rows[63] = t144
+            rate_jacobian_rows[64] = 0.0
+            rate_jacobian_rows[65] = 0.0
+            rate_jacobian_rows[66] = 0.0
+            rate_jacobian_rows[67] = 0.0
+            rate_jacobian_rows[68] = 0.0
+            rate_jacobian_rows[69] = 0.0
+            rate_jacobian_rows[70] = rate_jacobian_5_0
+            rate_jacobian_rows[71] = t173
+            rate_jacobian_rows[72] = t177
+            rate_jacobian_rows[73] = t180
+            rate_jacobian_rows[74] = t182
+            rate_jacobian_rows[75] = rate_jacobian_5_5
+            rate_jacobian_rows[76] = t184
+            rate_jacobian_rows[77] = t145
+            rate_jacobian_rows[78] = 0.0
+            rate_jacobian_rows[79] = 0.0
+            rate_jacobian_rows[80] = 0.0
+            rate_jacobian_rows[81] = 0.0
+            rate_jacobian_rows[82] = 0.0
+            rate_jacobian_rows[83] = 0.0
+            rate_jacobian_rows[84] = rate_jacobian_6_0
+            rate_jacobian_rows[85] = t174
+            rate_jacobian_rows[86] = t178
+            rate_jacobian_rows[87] = t181
+            rate_jacobian_rows[88] = t183
+            rate_jacobian_rows[89] = t184
+            rate_jacobian_rows[90] = rate_jacobian_6_6
+            rate_jacobian_rows[91] = t146
+            rate_jacobian_rows[92] = 0.0
+            rate_jacobian_rows[93] = 0.0
+            rate_jacobian_rows[94] = 0.0
+            rate_jacobian_rows[95] = 0.0
+            rate_jacobian_rows[96] = 0.0
+            rate_jacobian_rows[97] = 0.0
+            rate_jacobian[start:stop] = rate_jacobian_rows.T.reshape(stop - start, 7, 14)
 

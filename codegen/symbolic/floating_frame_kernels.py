@@ -12,6 +12,7 @@ in theta use d/dtheta = -sin d/dcos + cos d/dsin.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import sympy as sp
@@ -188,8 +189,32 @@ def _theta_derivative(expr: sp.Expr, cos: sp.Symbol, sin: sp.Symbol) -> sp.Expr:
     return -sin * sp.diff(expr, cos) + cos * sp.diff(expr, sin)
 
 
-def modal_kernel(n: int) -> KernelSpec:
-    """State-dependent terms of the n-mode floating-frame beam (both variants)."""
+@dataclass(frozen=True)
+class ModalEquations:
+    """Lagrange's equations of the n-mode model in x = [theta, q], z = [x, x']."""
+
+    spec: ModalArguments
+    kinetic: sp.Expr
+    elastic: sp.Expr
+    gravity: sp.Expr
+    tip: sp.Matrix  # [x, y] of the tip
+    u_tip: sp.Expr
+    w_tip: sp.Expr
+    force: sp.Matrix  # the tip force [F_x, F_y]
+    momentum: tuple[sp.Expr, ...]  # p = dL/dx'
+    momentum_rate: tuple[sp.Expr, ...]  # dp/dt = dL/dx + Q
+    mass: sp.Matrix
+    rates: tuple[sp.Symbol, ...]
+    d_dx: Callable[[sp.Expr, int], sp.Expr]  # d/dx_k, theta through [cos, sin]
+
+    def d_dz(self, expr: sp.Expr, col: int) -> sp.Expr:
+        """Derivative in z = [x, x'] (column col)."""
+        m = self.spec.m
+        return self.d_dx(expr, col) if col < m else sp.diff(expr, self.rates[col - m])
+
+
+def modal_equations(n: int) -> ModalEquations:
+    """The invariant form of :mod:`.floating_frame` in n mass-normalized modes."""
     spec = ModalArguments(n)
     args = {a.name: a for a in spec.inputs()}
     theta, *q = args["state"].symbols()
@@ -223,7 +248,7 @@ def modal_kernel(n: int) -> KernelSpec:
     tip = sp.Matrix([x0, y0]) + rotation * sp.Matrix([length + u_tip, w_tip])
 
     coordinates = [theta, *q]
-    rates = [omega, *q_rate]
+    rates = (omega, *q_rate)
 
     def d_dx(expr: sp.Expr, k: int) -> sp.Expr:
         return _theta_derivative(expr, cos, sin) if k == 0 else sp.diff(expr, coordinates[k])
@@ -236,14 +261,32 @@ def modal_kernel(n: int) -> KernelSpec:
         raise AssertionError("the modal mass block must be the identity (mass-normalized modes)")
     generalized = [(force.T * sp.Matrix([d_dx(tip[c], k) for c in (0, 1)]))[0, 0] for k in range(m)]
     momentum_rate = [d_dx(lagrangian, k) + generalized[k] for k in range(m)]
+    return ModalEquations(
+        spec,
+        kinetic,
+        elastic,
+        gravity,
+        tip,
+        u_tip,
+        w_tip,
+        force,
+        tuple(momentum),
+        tuple(momentum_rate),
+        mass,
+        rates,
+        d_dx,
+    )
+
+
+def modal_kernel(n: int) -> KernelSpec:
+    """State-dependent terms of the n-mode floating-frame beam (both variants)."""
+    eq = modal_equations(n)
+    spec, m, rates, mass = eq.spec, eq.spec.m, eq.rates, eq.mass
+    momentum, momentum_rate, d_dx, d_dz = eq.momentum, eq.momentum_rate, eq.d_dx, eq.d_dz
     rhs = [
         momentum_rate[i] - sum((d_dx(momentum[i], j) * rates[j] for j in range(m)), sp.Integer(0))
         for i in range(m)
     ]
-
-    def d_dz(expr: sp.Expr, col: int) -> sp.Expr:
-        """Derivative in z = [x, x'] (column col)."""
-        return d_dx(expr, col) if col < m else sp.diff(expr, rates[col - m])
 
     # Staged: rhs_i and the Schur complement J - c.c are named once, and the acceleration and
     # its Jacobian are written in them (M = [[J, c^T], [c, I]] with c constant):
@@ -278,14 +321,14 @@ def modal_kernel(n: int) -> KernelSpec:
             jacobian[(1, i, col)] = d_rhs[i]
             jacobian[(0, i, col)] = d_angular if i == 0 else d_rhs[i] - c[i - 1] * d_angular
 
-    energy = {(0,): kinetic, (1,): elastic, (2,): gravity}
+    energy = {(0,): eq.kinetic, (1,): eq.elastic, (2,): eq.gravity}
     outputs = {
         "mass": _upper(mass),
         "rhs": {(i,): v for i, v in enumerate(rhs_symbols)},
         "acceleration": {(i,): v for i, v in enumerate(acceleration)},
         "momentum_rate": {(i,): v for i, v in enumerate(momentum_rate)},
         "energy": energy,
-        "tip": {(0,): tip[0], (1,): tip[1], (2,): u_tip, (3,): w_tip},
+        "tip": {(0,): eq.tip[0], (1,): eq.tip[1], (2,): eq.u_tip, (3,): eq.w_tip},
         "jacobian": jacobian,
     }
     return build_kernel(
@@ -298,10 +341,49 @@ def modal_kernel(n: int) -> KernelSpec:
     )
 
 
+def hamiltonian_kernel(n: int) -> KernelSpec:
+    """What the energy-conserving scheme of the n-mode beam needs: the total energy
+    E = T + U + U_g - F.r_tip (conserved for a constant tip force), the momentum p = M x' and
+    the momentum rate dp/dt = dL/dx + Q, and their exact derivatives in z = [x, x']."""
+    eq = modal_equations(n)
+    spec, m = eq.spec, eq.spec.m
+    total = eq.kinetic + eq.elastic + eq.gravity - (eq.force.T * eq.tip)[0, 0]
+    outputs = {
+        "total_energy": {(0,): total},
+        "momentum": {(i,): p for i, p in enumerate(eq.momentum)},
+        "momentum_rate": {(i,): r for i, r in enumerate(eq.momentum_rate)},
+        "energy_gradient": {(col,): eq.d_dz(total, col) for col in range(2 * m)},
+        "momentum_jacobian": {
+            (i, col): eq.d_dz(p, col) for i, p in enumerate(eq.momentum) for col in range(2 * m)
+        },
+        "rate_jacobian": {
+            (i, col): eq.d_dz(r, col)
+            for i, r in enumerate(eq.momentum_rate)
+            for col in range(2 * m)
+        },
+    }
+    arguments = (
+        *spec.inputs(),
+        output_argument("total_energy", (1,), "E = T + U + U_g - F . r_tip (J)"),
+        output_argument("momentum", (m,), "p = M x' = dL/dx'"),
+        output_argument("momentum_rate", (m,), "dp/dt = dL/dx + Q"),
+        output_argument("energy_gradient", (2 * m,), "dE / d[x, x']", optional=True),
+        output_argument("momentum_jacobian", (m, 2 * m), "dp / d[x, x']", optional=True),
+        output_argument("rate_jacobian", (m, 2 * m), "d(dp/dt) / d[x, x']", optional=True),
+    )
+    return build_kernel(
+        f"hamiltonian_{n}",
+        f"Energy, momentum and their derivatives of the floating-frame beam with {n} modes.",
+        arguments,
+        outputs,
+    )
+
+
 def kernels() -> tuple[KernelSpec, ...]:
     """Every kernel of the floating-frame module, in file order."""
     return (
         *(element_kernel(v) for v in VARIANTS),
         *(absolute_node_kernel(v) for v in VARIANTS),
         *(modal_kernel(n) for n in range(1, MAX_MODES + 1)),
+        *(hamiltonian_kernel(n) for n in range(1, MAX_MODES + 1)),
     )
