@@ -108,15 +108,20 @@ def test_generated_folder_holds_no_header() -> None:
 
 def test_every_engine_header_is_compiled_through_the_generated_steppers() -> None:
     """test_generated_c_compiles_without_warnings checks a header only through the steppers that
-    include it (directly or not): every header of the engine must be reached by every stepper."""
+    include it (directly or not): every ANCF stepper reaches every header but the floating
+    frame's model and core, the floating-frame stepper every header but the ANCF model and
+    core, and both the shared loop (stepper_engine.h and what it includes)."""
     headers = {p.name for p in CENGINE.glob("*.h")}
-    assert "stepper_core.h" in headers
+    ancf = {"stepper_core.h", "stepper_model.h"}
+    frame = {"floating_frame_core.h", "floating_frame_model.h"}
+    assert ancf | frame | {"stepper_engine.h"} <= headers
     steppers = sorted(GENERATED.glob("stepper_*.c"))
-    assert len(steppers) >= 7
+    assert len(steppers) >= 8
     for source in steppers:
         reached = [name for name, _ in ccompile.included_headers(source, CENGINE)]
-        assert reached[0] == "stepper_core.h", source.name
-        assert set(reached) == headers, source.name
+        own, other = (frame, ancf) if source.name == "stepper_floating_frame.c" else (ancf, frame)
+        assert reached[0] in own and reached[0].endswith("_core.h"), source.name
+        assert set(reached) == headers - other, source.name
 
 
 def test_the_manifest_carries_the_contract() -> None:
@@ -137,10 +142,14 @@ def test_the_manifest_carries_the_contract() -> None:
     assert sorted(k for k in kernels if k.startswith("modal_")) == sorted(
         f"modal_{n}" for n in range(1, frame["max_modes"] + 1)
     )
+    assert sorted(k for k in kernels if k.startswith("hamiltonian_")) == sorted(
+        f"hamiltonian_{n}" for n in range(1, frame["max_modes"] + 1)
+    )
     assert manifest["common_module"] in manifest["modules"]
     for name, module in manifest["modules"].items():
         stepper = GENERATED / manifest["stepper_pattern"].format(module=name)
-        assert stepper.exists() == (module["variant"] is not None), name
+        has_stepper = module["variant"] is not None or name == frame["module"]
+        assert stepper.exists() == has_stepper, name
 
 
 def test_the_on_demand_entry_point_takes_plain_option_names(tmp_path: Path) -> None:

@@ -344,6 +344,7 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
         "band.h",
         "integrators.h",
         "stepper_driver.h",
+        "stepper_engine.h",
         "stepper_layout.h",
         "stepper_model.h",
         "stepper_state.h",

@@ -29,15 +29,21 @@ from ..dynamics import control, monitor
 from ..dynamics.ancf import trajectory_result
 from ..dynamics.driver import Trajectory
 from ..dynamics.implicit import generalized_alpha_parameters
-from ..dynamics.problem import NOT_FINITE, STRETCH_LIMIT, AncfProblem, stretch_reason
+from ..dynamics.problem import (
+    NOT_FINITE,
+    STRETCH_LIMIT,
+    AncfProblem,
+    DynamicProblem,
+    stretch_reason,
+)
 from ..dynamics.registry import stepper_class
 from ..dynamics.stepper import CONTRACTION
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
-from .library import STEPPER_ABI_VERSION, Plan, StepperUnavailable, plan
+from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
 
-__all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_dynamic_c"]
+__all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
 
 CHUNK_SECONDS = 0.05  # wall time per C call: progress reports and Ctrl-C stay responsive
 PROGRESS_SECONDS = 0.2  # at most one progress report per this much wall time, as in dynamics
@@ -56,16 +62,57 @@ STAT_FIELDS = (
 
 
 class CStepper:
-    """One running C stepper: the C state, the stored output rows and the statistics."""
+    """One running C stepper: the C state, the stored output rows and the statistics.
+
+    This one runs the ANCF beams of a System. Everything but the model's arrays is
+    model-independent (:meth:`start` and the rest), and other models' steppers subclass it
+    (the floating frame's: :mod:`ancf_runtime.floating_frame.cstepper`).
+    """
 
     def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
-        self.system, self.options, self.plan = system, options, plan
-        library = plan.library
-        self.problem = AncfProblem(system)
+        self.system, self.plan = system, plan
+        force_loads = list(system.point_forces)
+        config = {
+            "elements": system.n_elements,
+            "kl": plan.bandwidth,
+            "ku": plan.bandwidth,
+            "loads": len(force_loads),
+        }
+        gravity = (
+            system.reduce(system.gravity_force)
+            if system.model.gravity != (0.0, 0.0)
+            else np.zeros(system.n)
+        )
+        applied = np.vstack([gravity, *(system.reduce(v) for _, v in force_loads)])
+        arrays = {
+            "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
+            "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
+            "length": system.length,
+            "youngs_modulus": system.youngs_modulus,
+            "area": system.area,
+            "second_moment": system.second_moment,
+            "mass": np.ascontiguousarray(system.element_mass, dtype=float),
+            "applied": np.ascontiguousarray(applied, dtype=float),
+            "ramps": np.array([ld.ramp_time for ld, _ in force_loads] or [0.0], dtype=float),
+        }
+        self.start(AncfProblem(system), options, plan.library, config, arrays)
+
+    def start(
+        self,
+        problem: DynamicProblem,
+        options: DynamicOptions,
+        library: Library,
+        model_config: dict[str, int],
+        model_arrays: dict[str, np.ndarray],
+    ) -> None:
+        """Create the C stepper of a problem: the config and params of the integrator, the
+        step-size rules and the monitor, the start of RK4's stability guard, then
+        create(config, params, *model_arrays, q0, v0, mode, error_scale)."""
+        self.problem, self.options, self.library = problem, options, library
         self.init_stats = SolverStats()
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
-        q0, v0 = system.initial_state()
+        q0, v0 = problem.initial_state()
         self.q0, self.v0 = q0, v0
         params = {name: 0.0 for name in library.layout["params"]}
         params.update(
@@ -92,7 +139,7 @@ class CStepper:
             stretch_limit=STRETCH_LIMIT,
             step_growth=monitor.STEP_GROWTH,
             total_growth=monitor.TOTAL_GROWTH,
-            energy_floor=self.problem.energy_floor,
+            energy_floor=problem.energy_floor,
             energy_gain=math.inf if self.fixed else options.error_tolerance,
             stable_step=math.inf,
         )
@@ -102,19 +149,19 @@ class CStepper:
             params["error_coefficient"] = abs(alpha[3] - 1.0 / 6.0)
         elif options.integrator == "energy-conserving":
             params["error_coefficient"] = abs(0.25 - 1.0 / 6.0)
-        mode, refresh, refresh_iterations = np.zeros(system.n), 0, 0
-        self.guard = StabilityGuard.start(system.n)
+        mode, refresh, refresh_iterations = np.zeros(problem.n), 0, 0
+        self.guard = StabilityGuard.start(problem.n)
         if options.integrator == "rk4":
             # The start of the Python RK4 stepper: the stability limit from the first power
             # iteration, the divergence scales and the vector the C refreshes start from.
-            q_scale, v_scale = self.problem.state_scales(q0, v0)
+            q_scale, v_scale = problem.state_scales(q0, v0)
 
             def acceleration(q, t):
-                return self.problem.acceleration(q, v0, t, self.init_stats)
+                return problem.acceleration(q, v0, t, self.init_stats)
 
             base = acceleration(q0, 0.0)
             self.guard.estimate(
-                acceleration, system.mass, q0, 0.0, base, StabilityGuard.START_ITERATIONS, q_scale
+                acceleration, problem.mass, q0, 0.0, base, StabilityGuard.START_ITERATIONS, q_scale
             )
             self.init_stats.factorizations = 0  # the C stepper factors (and counts) the mass
             mode, refresh = self.guard.mode, StabilityGuard.REFRESH
@@ -128,46 +175,28 @@ class CStepper:
                 v_scale=v_scale,
                 divergence=DIVERGENCE,
             )
-        force_loads = list(system.point_forces)
         config = {
-            "n": system.n,
-            "elements": system.n_elements,
-            "kl": plan.bandwidth,
-            "ku": plan.bandwidth,
+            "n": problem.n,
             "integrator": library.index("integrators", options.integrator),
             "modified_newton": int(options.newton == "modified"),
             "max_iterations": options.max_iterations,
             "fixed": int(self.fixed),
-            "loads": len(force_loads),
             "refresh": refresh,
             "refresh_iterations": refresh_iterations,
-            "watch_energy": int(self.problem.balanced),
+            "watch_energy": int(problem.balanced),
             "order": stepper.order,
             "regrow_after": control.REGROW_AFTER,
             "even_split": control.EVEN_SPLIT,
+            **model_config,
         }
-        gravity = (
-            system.reduce(system.gravity_force)
-            if system.model.gravity != (0.0, 0.0)
-            else np.zeros(system.n)
-        )
-        applied = np.vstack([gravity, *(system.reduce(v) for _, v in force_loads)])
         arrays = {
             "config": np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
             "params": np.array([params[k] for k in library.layout["params"]], dtype=float),
-            "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
-            "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
-            "length": system.length,
-            "youngs_modulus": system.youngs_modulus,
-            "area": system.area,
-            "second_moment": system.second_moment,
-            "mass": np.ascontiguousarray(system.element_mass, dtype=float),
-            "applied": np.ascontiguousarray(applied, dtype=float),
-            "ramps": np.array([ld.ramp_time for ld, _ in force_loads] or [0.0], dtype=float),
+            **model_arrays,
             "q0": np.ascontiguousarray(q0, dtype=float),
             "v0": np.ascontiguousarray(v0, dtype=float),
             "mode": np.ascontiguousarray(mode, dtype=float),
-            "error_scale": np.ascontiguousarray(self.problem.error_scale, dtype=float),
+            "error_scale": np.ascontiguousarray(problem.error_scale, dtype=float),
         }
         arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
         handle = ctypes.c_void_p()
@@ -176,18 +205,20 @@ class CStepper:
             raise MemoryError("the C stepper could not allocate its workspace")
         if code == 2:
             raise StepperUnavailable("the reduced mass matrix is singular")
+        if code != 0:
+            raise StepperUnavailable(f"the C stepper refused the model's arrays (code {code})")
         self._handle = handle
         self._finalizer = weakref.finalize(self, library.destroy, handle)
         self.stats = np.zeros(len(library.layout["stats"]))
         self.filled = np.zeros(1, dtype=np.int64)
         self._t = np.empty(0)
         self._work = np.empty(0)
-        self._q = np.empty((0, system.n))
-        self._v = np.empty((0, system.n))
+        self._q = np.empty((0, problem.n))
+        self._v = np.empty((0, problem.n))
         self.calls = 0
 
     def stat(self, name: str) -> float:
-        return float(self.stats[self.plan.library.index("stats", name)])
+        return float(self.stats[self.library.index("stats", name)])
 
     @property
     def t(self) -> float:
@@ -213,7 +244,7 @@ class CStepper:
         """Run up to max_steps steps (or to t_stop); returns the status name."""
         self._reserve(max_steps + 2)
         capacity = len(self._t)
-        status = self.plan.library.run(
+        status = self.library.run(
             self._handle,
             t_stop,
             max_steps,
@@ -226,7 +257,7 @@ class CStepper:
             self.stats.ctypes.data,
         )
         self.calls += 1
-        return self.plan.library.layout["status"][status]
+        return self.library.layout["status"][status]
 
     def solver_stats(self, wall_time: float) -> SolverStats:
         stats = SolverStats(**{k: int(self.stat(k)) for k in STAT_FIELDS}, wall_time=wall_time)
@@ -237,7 +268,7 @@ class CStepper:
 
     def reason(self) -> str:
         """The Python loop's words for the reason of the last rejection or the failure."""
-        code = self.plan.library.layout["reasons"][int(self.stat("reason"))]
+        code = self.library.layout["reasons"][int(self.stat("reason"))]
         if code in ("unstable_step", "diverged"):  # the guard words the RK4 limit
             self.guard.stable_step = self.stat("stable_step")
             self.guard.omega_max = self.stat("omega_max")
@@ -272,8 +303,8 @@ class CStepper:
 
     def current_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The last accepted reduced state (q, v)."""
-        q, v = np.empty(self.system.n), np.empty(self.system.n)
-        self.plan.library.state(self._handle, q.ctypes.data, v.ctypes.data)
+        q, v = np.empty(self.problem.n), np.empty(self.problem.n)
+        self.library.state(self._handle, q.ctypes.data, v.ctypes.data)
         return q, v
 
     def failure_message(self) -> str:
@@ -288,8 +319,13 @@ class CStepper:
             self.stat("fail_h"),
             reason,
             self.t,
-            self.problem.diagnose(*self.current_state(), self.t),
+            self.diagnosis(),
         )
+
+    def diagnosis(self) -> str:
+        """The problem's words for the last accepted state ("" if it has none)."""
+        diagnose = getattr(self.problem, "diagnose", None)
+        return diagnose(*self.current_state(), self.t) if diagnose else ""
 
     def trajectory(self) -> Trajectory:
         """The stored samples, initial state first, in reduced coordinates."""
@@ -302,18 +338,15 @@ class CStepper:
         )
 
 
-def run_dynamic_c(
-    system: System,
+def run_chunks(
+    stepper: CStepper,
     options: DynamicOptions,
-    probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
-) -> Result:
-    """run_dynamic on the C engine; raises ValueError if the system does not qualify."""
-    start_wall = clock.perf_counter()
-    chosen, reason = plan(system, options)
-    if chosen is None:
-        raise ValueError(f"engine 'c' cannot run this model: {reason}")
-    stepper = CStepper(system, options, chosen)
+    start_wall: float | None = None,
+) -> tuple[Trajectory, SolverStats]:
+    """Run a created C stepper to the end, chunk by chunk (progress, Ctrl-C, max_wall_time);
+    the stored samples with the run's status and message, and the statistics."""
+    start_wall = clock.perf_counter() if start_wall is None else start_wall
     status, message = "ok", ""
     max_steps, last_report = 1, start_wall
     try:
@@ -332,7 +365,7 @@ def run_dynamic_c(
                     stepper.stat("h"),
                     f"the run reached max_wall_time = {options.max_wall_time:g} s",
                     stepper.t,
-                    stepper.problem.diagnose(*stepper.current_state(), stepper.t),
+                    stepper.diagnosis(),
                 )
                 break
             # Size the next chunk to about CHUNK_SECONDS of wall time.
@@ -352,7 +385,22 @@ def run_dynamic_c(
         )
     trajectory = stepper.trajectory()
     trajectory.status, trajectory.message = status, message
-    stats = stepper.solver_stats(clock.perf_counter() - start_wall)
+    return trajectory, stepper.solver_stats(clock.perf_counter() - start_wall)
+
+
+def run_dynamic_c(
+    system: System,
+    options: DynamicOptions,
+    probes: tuple[Probe, ...] = (),
+    progress: Callable[[float, float, int], None] | None = None,
+) -> Result:
+    """run_dynamic on the C engine; raises ValueError if the system does not qualify."""
+    start_wall = clock.perf_counter()
+    chosen, reason = plan(system, options)
+    if chosen is None:
+        raise ValueError(f"engine 'c' cannot run this model: {reason}")
+    stepper = CStepper(system, options, chosen)
+    trajectory, stats = run_chunks(stepper, options, progress, start_wall)
     return trajectory_result(
         system, options, trajectory, stats, probes, {"engine": "c", "engine_calls": stepper.calls}
     )

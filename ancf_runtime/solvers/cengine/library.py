@@ -65,8 +65,14 @@ def _compiled(source: Path) -> ctypes.CDLL | str:
         return f"the C stepper {source.name} is unavailable: {error}"
 
 
+def load(source: Path, create_arguments: int) -> Library:
+    """A compiled stepper of any model header (its create() takes create_arguments arrays
+    before the handle); raises StepperUnavailable."""
+    return _load(source, create_arguments)
+
+
 @cache
-def _load(source: Path) -> Library:
+def _load(source: Path, create_arguments: int = 15) -> Library:
     """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable."""
     library = _compiled(source)
     if isinstance(library, str):
@@ -84,7 +90,7 @@ def _load(source: Path) -> Library:
         for key, values in (part.split("=") for part in layout_fn().decode().split(";"))
     }
     create = getattr(library, f"{prefix}create")
-    create.argtypes = [ctypes.c_void_p] * 15 + [ctypes.POINTER(ctypes.c_void_p)]
+    create.argtypes = [ctypes.c_void_p] * create_arguments + [ctypes.POINTER(ctypes.c_void_p)]
     create.restype = ctypes.c_int
     run = getattr(library, f"{prefix}run")
     run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]

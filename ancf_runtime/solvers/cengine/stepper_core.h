@@ -1,8 +1,8 @@
-/* The C engine's stepper: included once by every generated stepper_<module>.c.
+/* The C engine's stepper of the ANCF beams: included once by every generated stepper_<module>.c.
  *
  * The time loop of the C engine (ancf_runtime/solvers/cengine/binding.py drives it chunk by
- * chunk): creation (the model, the start of the integrator, the error estimate and the
- * monitor), the driver (stepper_driver.h) and the exported entry points. The including file
+ * chunk): the ANCF model (stepper_model.h) and its creation here, then the model-independent
+ * driver, integrators and entry points (stepper_engine.h). The including file
  * defines its formulation's element kernels first (the kernel interface, see
  * stepper_model.h) and then
  *   #define ANCF_STEPPER_PREFIX ancf_stepper_<module>_
@@ -31,40 +31,11 @@
 #error "define ANCF_STEPPER_PREFIX (the entry points' name prefix) before including stepper_core.h"
 #endif
 
-#include <math.h>
-#include <stdint.h>
-#include <stdlib.h>
-#include <string.h>
-
-#include "band.h"
-#include "stepper_layout.h"
-#include "stepper_state.h"
 #include "stepper_model.h"
-#include "integrators.h"
-#include "stepper_driver.h"
+#include "stepper_engine.h"
 
 /* ------------------------------------------------------------------------------------------ */
-/* life cycle */
-
-static void stepper_destroy(void *handle)
-{
-    Stepper *s = handle;
-    if (!s) {
-        return;
-    }
-    model_destroy(s->model);
-    double *vectors[] = {s->error_scale, s->assembly, s->lu, s->q, s->v, s->a, s->xdd,
-                         s->q_c, s->v_c, s->a_c, s->xdd_c, s->error_v[0], s->error_v[1],
-                         s->error_mean_c, s->error_a0, s->mode, s->trial, s->r, s->f,
-                         s->x, s->y, s->z, s->mv, s->k1, s->k2, s->k3, s->k4, s->v2, s->v3,
-                         s->v4, s->stage};
-    for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
-        free(vectors[k]);
-    }
-    free(s->assembly_pivots);
-    free(s->pivots);
-    free(s);
-}
+/* creation: the ANCF model of the create() arrays */
 
 /* 0: ok; 1: out of memory; 2: singular mass matrix. *handle is NULL unless 0. */
 static int stepper_create(const int64_t *config, const double *params, const int64_t *map,
@@ -76,93 +47,17 @@ static int stepper_create(const int64_t *config, const double *params, const int
                           void **handle)
 {
     *handle = NULL;
-    Stepper *s = calloc(1, sizeof(Stepper));
+    Stepper *s = stepper_allocate(config, params);
     if (!s) {
         return 1;
     }
-    const int64_t n = config[CONFIG_N];
-    s->n = n;
-    s->band = band_shape(n, config[CONFIG_KL], config[CONFIG_KU]);
-    s->max_iterations = config[CONFIG_MAX_ITERATIONS];
-    s->integrator = (int)config[CONFIG_INTEGRATOR];
-    s->modified = config[CONFIG_MODIFIED_NEWTON] != 0;
-    s->fixed = config[CONFIG_FIXED] != 0;
-    s->watch_energy = config[CONFIG_WATCH_ENERGY] != 0;
-    s->order = (int)config[CONFIG_ORDER];
-    s->regrow_after = config[CONFIG_REGROW_AFTER];
-    s->even_split = config[CONFIG_EVEN_SPLIT];
-    s->refresh = config[CONFIG_REFRESH];
-    s->refresh_iterations = config[CONFIG_REFRESH_ITERATIONS];
-    memcpy(s->p, params, sizeof s->p);
-    const int64_t band = s->band.ldab * n;
-    s->assembly = stepper_vector(band);
-    s->lu = stepper_vector(band);
-    s->assembly_pivots = calloc((size_t)(n > 0 ? n : 1), sizeof(int64_t));
-    s->pivots = calloc((size_t)(n > 0 ? n : 1), sizeof(int64_t));
-    double **vectors[] = {&s->error_scale, &s->q, &s->v, &s->a, &s->xdd, &s->q_c, &s->v_c,
-                          &s->a_c, &s->xdd_c, &s->error_v[0], &s->error_v[1], &s->error_mean_c,
-                          &s->error_a0, &s->mode, &s->trial, &s->r, &s->f, &s->x, &s->y,
-                          &s->z, &s->mv, &s->k1, &s->k2, &s->k3, &s->k4, &s->v2, &s->v3,
-                          &s->v4, &s->stage};
-    int missing = !s->assembly || !s->lu || !s->assembly_pivots || !s->pivots;
-    for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
-        *vectors[k] = stepper_vector(n);
-        missing |= !*vectors[k];
-    }
     int singular = 0;
-    if (!missing) {
-        s->model = model_create(s, config[CONFIG_ELEMENTS], config[CONFIG_LOADS], map, offset,
-                                length, youngs_modulus, area, second_moment, element_mass,
-                                applied, ramps, &singular);
-        missing = !s->model;
-    }
-    if (missing || singular) {
-        stepper_destroy(s);
-        return missing ? 1 : 2;
-    }
-    copy_vector(s->q, q0, n);
-    copy_vector(s->v, v0, n);
-    copy_vector(s->mode, mode, n);
-    copy_vector(s->error_scale, error_scale, n);
-    const double t0 = s->p[PARAM_T0];
-    s->stats[STAT_T] = t0;
-    s->stats[STAT_H] = s->p[PARAM_TIME_STEP];
-    s->stats[STAT_SAMPLE] = 1.0;
-    s->stats[STAT_PREVIOUS_ERROR] = s->p[PARAM_FIRST_ERROR];
-    s->stats[STAT_STABLE_STEP] = s->p[PARAM_STABLE_STEP];
-    s->stats[STAT_OMEGA_MAX] = s->p[PARAM_OMEGA_MAX];
-    s->stats[STAT_T_ESTIMATE] = s->p[PARAM_T_ESTIMATE];
+    s->model = model_create(s, config[CONFIG_ELEMENTS], config[CONFIG_LOADS], map, offset,
+                            length, youngs_modulus, area, second_moment, element_mass,
+                            applied, ramps, &singular);
+    const int code = !s->model ? 1 : singular ? 2 : 0;
     s->stats[STAT_FACTORIZATIONS] += 1.0; /* the mass matrix */
-    /* the start of the integrator (its Python stepper's initialize) */
-    if (s->integrator == INTEGRATOR_GENERALIZED_ALPHA) {
-        model_acceleration(s, s->q, s->v, t0, s->xdd);
-        copy_vector(s->a, s->xdd, n);
-        error_start(s, t0, s->v, s->xdd);
-    } else if (s->integrator == INTEGRATOR_ENERGY_CONSERVING) {
-        model_acceleration(s, s->q, s->v, t0, s->a);
-        error_start(s, t0, s->v, s->a);
-        model_start_energy(s, s->q);
-    }
-    monitor_start(s, t0);
-    *handle = s;
-    return 0;
-}
-
-/* ------------------------------------------------------------------------------------------ */
-/* entry points: <prefix>abi_version, layout, create, run, destroy */
-
-#define ANCF_PASTE(a, b) a##b
-#define ANCF_EXPAND_PASTE(a, b) ANCF_PASTE(a, b)
-#define ANCF_EXPORT(name) ANCF_EXPAND_PASTE(ANCF_STEPPER_PREFIX, name)
-
-int ANCF_EXPORT(abi_version)(void)
-{
-    return ANCF_STEPPER_ABI;
-}
-
-const char *ANCF_EXPORT(layout)(void)
-{
-    return LAYOUT;
+    return stepper_begin(s, code, q0, v0, mode, error_scale, handle);
 }
 
 /* 0: ok; 1: out of memory; 2: singular mass matrix. *handle is NULL unless 0. */
@@ -177,28 +72,6 @@ int ANCF_EXPORT(create)(const int64_t *config, const double *params, const int64
     return stepper_create(config, params, map, offset, length, youngs_modulus, area,
                           second_moment, element_mass, applied, ramps, q0, v0, mode,
                           error_scale, handle);
-}
-
-/* Advance until t >= t_stop, max_steps steps or max_out stored rows (see stepper_run). */
-int ANCF_EXPORT(run)(void *handle, double t_stop, int64_t max_steps, int64_t max_out,
-                     int64_t *filled, double *t_out, double *q_out, double *v_out,
-                     double *work_out, double *stats)
-{
-    return stepper_run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
-                       work_out, stats);
-}
-
-/* The current (last accepted) state into q and v. */
-void ANCF_EXPORT(state)(void *handle, double *q, double *v)
-{
-    const Stepper *s = handle;
-    copy_vector(q, s->q, s->n);
-    copy_vector(v, s->v, s->n);
-}
-
-void ANCF_EXPORT(destroy)(void *handle)
-{
-    stepper_destroy(handle);
 }
 
 #endif /* ANCF_STEPPER_CORE_H */

@@ -105,7 +105,8 @@
     NEXT(FAIL_SCALE, "fail_scale")                                                          \
     NEXT(STABLE_STEP, "stable_step")        /* RK4: current stability limit, omega_max */   \
     NEXT(OMEGA_MAX, "omega_max")            /* and the time of its estimate */              \
-    NEXT(T_ESTIMATE, "t_estimate")
+    NEXT(T_ESTIMATE, "t_estimate")                                                          \
+    NEXT(FAIL_RATE, "fail_rate")            /* floating frame: the spin rate of a refused state */
 
 #define ANCF_INTEGRATORS(FIRST, NEXT)                                                       \
     FIRST(GENERALIZED_ALPHA, "generalized-alpha")                                           \
@@ -126,7 +127,8 @@
     NEXT(STRETCH, "stretch")                /* the monitor: |r'| > stretch_limit */         \
     NEXT(ENERGY_GROWTH, "energy_growth")    /* the monitor: the energy balance broke */     \
     NEXT(ENERGY_GAIN, "energy_gain")        /* the monitor: a step gained too much energy */ \
-    NEXT(MAX_STEPS, "max_steps")
+    NEXT(MAX_STEPS, "max_steps")                                                            \
+    NEXT(DEFLECTION, "deflection")          /* floating frame: tip deflection beyond its limit */
 
 /* What run() returns. */
 #define ANCF_STATUS(FIRST, NEXT)                                                            \

@@ -1,14 +1,16 @@
 /* The state of the C stepper: what the integrators and the driver share, whatever the model.
  *
- * The model (the ANCF beams of stepper_model.h) is behind `Model *model`; it offers the
+ * The model (the ANCF beams of stepper_model.h, or the floating frame of
+ * floating_frame_model.h) is behind `Model *model`; it offers the
  * integrators the problem interface of ancf_runtime/solvers/dynamics/problem.py:
  *   model_residual       r = M a + f(q, v, t), and c_a M + c_v C + c_q K into a band matrix
  *   model_acceleration   the a that zeroes the residual
  *   model_energy_residual, model_accept_energy   the energy-conserving step equations
  *   model_energies, model_applied_work, model_check   what the divergence monitor watches
  *   model_mass_times     M x, the metric of RK4's stability estimate
- * A model header defines struct Model and these functions, then includes integrators.h and
- * stepper_driver.h (through stepper_core.h).
+ * A model header defines struct Model and these functions (with model_start_energy and
+ * model_destroy); its core header then includes integrators.h and stepper_driver.h (through
+ * stepper_engine.h).
  */
 #ifndef ANCF_STEPPER_STATE_H
 #define ANCF_STEPPER_STATE_H

@@ -15,7 +15,7 @@ stay inlined.
 
 from __future__ import annotations
 
-from ...contract import STEPPER_PATTERN
+from ...contract import FLOATING_FRAME_MODULE, MAX_MODES, STEPPER_PATTERN
 from ...program import KernelSpec, ModuleSpec
 from ..base import KernelView, header_line
 from .emitter import TEMPLATES, CBackend
@@ -37,21 +37,57 @@ KERNEL_INTERFACE = {
 }
 
 
+FLOATING_FRAME_HEADER = "floating_frame_core.h"
+
+#: The kernel interface of FLOATING_FRAME_HEADER: the arguments its tables call the kernels with.
+_MODAL_INPUTS = (
+    "state",
+    "rate",
+    "direction",
+    "root",
+    "loads",
+    "beam_length",
+    "rigid",
+    "frequencies_squared",
+    "coupling",
+    "gravity_modes",
+    "tip_modes",
+    "spin",
+    "gravity_stiffness",
+    "foreshortening",
+)
+FLOATING_FRAME_INTERFACE = {
+    "modal": (
+        *_MODAL_INPUTS,
+        *("mass", "rhs", "acceleration", "momentum_rate", "energy", "tip", "jacobian"),
+    ),
+    "hamiltonian": (
+        *_MODAL_INPUTS,
+        *("total_energy", "momentum", "momentum_rate"),
+        *("energy_gradient", "momentum_jacobian", "rate_jacobian"),
+    ),
+}
+
+
 def file_name(module_name: str) -> str:
     """File of a variant's stepper, e.g. ``stepper_elastic_gl_exact_full.c``."""
     return STEPPER_PATTERN.format(module=module_name)
 
 
-def _kernel(module: ModuleSpec, name: str) -> KernelSpec:
+def _kernel(
+    module: ModuleSpec,
+    name: str,
+    interface: tuple[str, ...] | None = None,
+    header: str = CORE_HEADER,
+) -> KernelSpec:
     """The module's kernel, checked against the argument order of the kernel interface."""
     kernel = next((k for k in module.kernels if k.name == name), None)
     if kernel is None:
         raise ValueError(f"module {module.name} has no kernel {name!r}")
     names = tuple(a.name for a in kernel.arguments)
-    if names != KERNEL_INTERFACE[name]:
-        raise ValueError(
-            f"{module.name}.{name} takes {names}; {CORE_HEADER} calls it with {KERNEL_INTERFACE[name]}"
-        )
+    expected = KERNEL_INTERFACE[name] if interface is None else interface
+    if names != expected:
+        raise ValueError(f"{module.name}.{name} takes {names}; {header} calls it with {expected}")
     return kernel
 
 
@@ -79,6 +115,29 @@ def render_stepper(module: ModuleSpec) -> str:
     )
 
 
+def render_floating_frame_stepper(module: ModuleSpec) -> str:
+    """C source of the floating-frame stepper (it includes FLOATING_FRAME_HEADER)."""
+    modes = range(1, MAX_MODES + 1)
+    backend = CBackend()
+    kernels = [
+        backend.view(_kernel(module, f"{kind}_{n}", interface, FLOATING_FRAME_HEADER))
+        for kind, interface in FLOATING_FRAME_INTERFACE.items()
+        for n in modes
+    ]
+    return TEMPLATES.get_template("stepper_floating_frame.c.j2").render(
+        header=header_line(module),
+        max_modes=MAX_MODES,
+        modes=list(modes),
+        prefix=f"ancf_stepper_{module.name}_",
+        core_header=FLOATING_FRAME_HEADER,
+        kernels=kernels,
+    )
+
+
 def emit(modules: list[ModuleSpec]) -> dict[str, str]:
-    """File name -> C source: a stepper per variant module (none for the others)."""
-    return {file_name(m.name): render_stepper(m) for m in modules if m.variant is not None}
+    """File name -> C source: a stepper per variant module and the floating-frame stepper."""
+    files = {file_name(m.name): render_stepper(m) for m in modules if m.variant is not None}
+    for module in modules:
+        if module.name == FLOATING_FRAME_MODULE:
+            files[file_name(module.name)] = render_floating_frame_stepper(module)
+    return files
