@@ -403,8 +403,10 @@ def spin_up_runs(speed: float):
 
 def test_spin_up_linear_model_divergence_is_reported() -> None:
     """Kane's beam spun up to 10 rad/s: the linear model passes its critical speed 3.80 rad/s
-    at 6.6 s and is stopped as failed once |u2| exceeds the beam length (measured at 7.07 s);
-    the stiffened model stays bounded and agrees with ANCF (2.3 mm of 0.86 m)."""
+    at 6.6 s and is stopped as failed once |u2| exceeds the beam length (measured at 7.06 s);
+    nothing beyond the limit is kept, so the last sample is the last accepted one, just below
+    it (measured 9.95 m); the stiffened model stays bounded and agrees with ANCF (2.3 mm of
+    0.86 m)."""
     ancf, models = spin_up_runs(10.0)
     linear, stiffened = models["linear"], models["stiffened"]
     assert ancf.ok and stiffened.ok
@@ -412,7 +414,7 @@ def test_spin_up_linear_model_divergence_is_reported() -> None:
     assert "critical speed 3.798 rad/s" in linear.message and "stiffening = true" in linear.message
     assert 6.5 < linear.extra["first_supercritical_time"] < 6.7
     assert 6.6 < linear.t[-1] < 8.0
-    assert np.abs(linear.probes["u"][-1, 1]) > 10.0
+    assert 9.0 < np.abs(linear.probes["u"][-1, 1]) <= 10.0
     peak = np.abs(ancf.probes["u"][:, 1]).max()
     assert 0.8 < peak < 0.9
     np.testing.assert_allclose(stiffened.t, ancf.t, atol=1e-9)
@@ -458,7 +460,7 @@ def test_linear_model_ending_above_its_critical_speed_fails() -> None:
 @pytest.mark.parametrize("stiffening", [False, True])
 def test_energy_conserving_integrator_keeps_the_pendulum_energy_at_zero(stiffening: bool) -> None:
     """T + U + U_g = 0 for the paper's pendulum (E = 68.95 GPa, 2 s): the discrete gradient
-    conserves it to the Newton tolerance (measured 5e-10 J; T reaches 60 J)."""
+    conserves it to the Newton tolerance (measured 4.3e-10 J; T reaches 110 J)."""
     model, arm = pendulum()
     options = DynamicOptions(
         integrator="energy-conserving", time_step=1e-3, end_time=2.0, tolerance=1e-10

@@ -89,6 +89,9 @@ class FloatingFrameBeam:
         }
         self.row = _Row(self.kernel, self.constants)
         self.row.view["loads"][:2] = model.gravity
+        hamiltonian = kernel_module(backend).kernels[f"hamiltonian_{modes}"]
+        self.energy_row = _Row(hamiltonian, self.constants)
+        self.energy_row.view["loads"][:2] = model.gravity
         self.critical_speed = self.modal.critical_speed
 
     # ----------------------------------------------------------------- time functions
@@ -118,12 +121,22 @@ class FloatingFrameBeam:
     # ----------------------------------------------------------------- kernel evaluation
     def evaluate(self, t: float, x: np.ndarray, v: np.ndarray, jacobian: bool = False) -> dict:
         """Outputs of the modal kernel at one state (views into preallocated arrays)."""
-        view = self.row.view
+        return self._call(self.row, t, x, v, jacobian)
+
+    def energy_terms(
+        self, t: float, x: np.ndarray, v: np.ndarray, derivatives: bool = False
+    ) -> dict:
+        """Outputs of the hamiltonian kernel at one state: E = T + U + U_g - F.r_tip, p = M x',
+        dp/dt and, with derivatives, their derivatives in [x, x'] (views, as evaluate)."""
+        return self._call(self.energy_row, t, x, v, derivatives)
+
+    def _call(self, row: _Row, t: float, x: np.ndarray, v: np.ndarray, optional: bool) -> dict:
+        view = row.view
         view["state"][:] = x
         view["rate"][:] = v
         view["direction"][:] = math.cos(x[0]), math.sin(x[0])
         view["loads"][2:] = self.tip_force(t)
-        self.row(jacobian)
+        row(optional)
         return view
 
     def evaluate_samples(self, t: np.ndarray, x: np.ndarray, v: np.ndarray) -> dict:

@@ -19,13 +19,17 @@ of the same beam on the FE mesh: the states are mapped to absolute nodal coordin
 [r, r'] (``absolute_node_<variant>`` kernels), so probes, plots and output files work as for
 ANCF; the energies are the floating-frame model's own. A divergence of the model (the
 linear model above its critical speed) ends the run with status "failed" and a message.
+
+The time loop is the one integration core: the model is a
+:class:`~.problem.FloatingFrameProblem`, run by the C engine where a compiler exists
+(generalized-alpha, energy-conserving, rk4; :mod:`.cstepper`) and by the Python driver
+(:func:`~ancf_runtime.solvers.dynamics.driver.integrate`) otherwise, as ANCF models are.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import time as clock
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -34,50 +38,36 @@ import numpy as np
 from ..core.model import Model
 from ..core.probes import Probe
 from ..core.results import Result, SolverStats, build_result
+from ..solvers.dynamics.driver import Trajectory, integrate
 from ..solvers.settings import DynamicOptions
 from .beam import FloatingFrameBeam
 from .constants import INTEGRATORS, VALIDITY
+from .problem import FloatingFrameProblem
 from .reduction import check_supported, kernel_module
-from .steppers import FIXED_STEPPERS, SCIPY_METHODS, StepFailed
 
 
-# --------------------------------------------------------------------------- the driver
-@dataclass
-class _Monitor:
-    """Divergence and critical-speed bookkeeping of a run."""
+# --------------------------------------------------------------------------- the samples
+@dataclass(frozen=True)
+class SpinHistory:
+    """What the stored samples say about the spin rate and the deflection of a run."""
 
-    beam: FloatingFrameBeam
-    limit: float
-    supercritical_since: float | None = None
-    first_supercritical: float | None = None
-    max_deflection: float = 0.0
-    note: str = ""
+    max_deflection: float
+    first_supercritical: float | None  # first sample above the critical speed
+    supercritical_since: float | None  # start of the supercritical stretch at the end
 
-    def check(self, t: float, xf: np.ndarray, vf: np.ndarray) -> str:
-        """'' when fine, else why the run must stop."""
-        beam = self.beam
-        x, v = beam.full_state(t, xf, vf)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
-            return "the state became NaN or inf"
-        deflection = abs(float(beam.modal.tip_modes @ x[1:]))
-        self.max_deflection = max(self.max_deflection, deflection)
-        if abs(v[0]) > beam.critical_speed:
-            if self.supercritical_since is None:
-                self.supercritical_since = t
-            if self.first_supercritical is None:
-                self.first_supercritical = t
-        else:
-            self.supercritical_since = None
-        if deflection > self.limit * beam.beam.length:
-            return (
-                f"the tip deflection |u2| = {deflection:.4g} m exceeds {self.limit:g} x the beam "
-                f"length ({beam.beam.length:g} m): the {beam.variant} floating-frame model diverged"
-            )
-        return ""
+    @classmethod
+    def of(cls, beam: FloatingFrameBeam, times: np.ndarray, xs: np.ndarray, vs: np.ndarray):
+        deflection = np.abs(xs[:, 1:] @ beam.modal.tip_modes)
+        above = np.abs(vs[:, 0]) > beam.critical_speed
+        first = float(times[np.argmax(above)]) if above.any() else None
+        since = None
+        if above[-1]:
+            below = np.flatnonzero(~above)
+            since = float(times[below[-1] + 1 if len(below) else 0])
+        return cls(float(deflection.max(initial=0.0)), first, since)
 
-    def explain(self) -> str:
+    def explain(self, beam: FloatingFrameBeam) -> str:
         """Why a linear model diverges: the spin rate passed its critical speed."""
-        beam = self.beam
         if self.first_supercritical is None:
             return ""
         return (
@@ -86,6 +76,29 @@ class _Monitor:
             f"t = {self.first_supercritical:.4g} s: without geometric stiffening the "
             "centrifugal softening makes K - theta'^2 M indefinite. Use stiffening = true, or ANCF."
         )
+
+
+# --------------------------------------------------------------------------- the run
+def integrate_problem(
+    problem: FloatingFrameProblem,
+    options: DynamicOptions,
+    progress: Callable[[float, float, int], None] | None = None,
+) -> tuple[Trajectory, SolverStats, dict]:
+    """The run on the C engine when it can take it (options.engine auto or c), else in the
+    Python loop; (trajectory, statistics, the engine's entries of Result.extra)."""
+    extra: dict = {"engine": "python"}
+    if options.engine != "python":
+        from . import cstepper
+
+        fallback = cstepper.unsupported_reason(problem, options)
+        if not fallback:
+            return cstepper.run_c(problem, options, progress)
+        if options.engine == "c":
+            raise ValueError(f"engine 'c' cannot run this model: {fallback}")
+        extra["engine_fallback"] = fallback
+    stats = SolverStats()
+    trajectory = integrate(problem, options, stats, progress)
+    return trajectory, stats, extra
 
 
 def simulate(
@@ -104,10 +117,11 @@ def simulate(
     """Integrate the floating-frame model of the model's beam; failures return a failed Result.
 
     options: the integrator (energy-conserving, generalized-alpha, rk4, adaptive-explicit or
-    radau), time_step (the fixed step, or the output interval of the adaptive methods),
-    end_time, tolerance, spectral_radius, max_iterations, every, max_step_cuts. The run stops
-    with status "failed" when the tip deflection exceeds divergence_limit x the beam length,
-    and a driven (clamped) linear model that ends above its critical speed is failed too.
+    radau) and every setting of the dynamics core (time_step, end_time, adaptive,
+    error_tolerance, tolerance, spectral_radius, max_iterations, every, max_step_cuts, the
+    bounds, engine). The run stops with status "failed" when the tip deflection exceeds
+    divergence_limit x the beam length, and a driven (clamped) linear model that ends above
+    its critical speed is failed too.
     """
     options = options or DynamicOptions()
     if options.integrator not in INTEGRATORS:
@@ -119,146 +133,45 @@ def simulate(
         raise ValueError(f"divergence_limit must be a positive number, got {divergence_limit}")
     check_supported(model, beam_name, probes)
     beam = FloatingFrameBeam(model, beam_name, modes, stiffening, fe_elements, backend)
-    stats = SolverStats()
-    started = clock.perf_counter()
-    monitor = _Monitor(beam, divergence_limit)
-    x0, v0 = beam.initial_state()
-    if options.integrator in SCIPY_METHODS:
-        times, xs, vs, status, message = _run_scipy(beam, options, stats, monitor, x0, v0)
-    else:
-        times, xs, vs, status, message = _run_fixed(beam, options, stats, monitor, x0, v0, progress)
-    if status == "ok" and beam.driven and monitor.supercritical_since is not None:
+    problem = FloatingFrameProblem(beam, divergence_limit)
+    trajectory, stats, engine = integrate_problem(problem, options, progress)
+    times = np.array(trajectory.times)
+    states = [
+        beam.full_state(t, q, v)
+        for t, q, v in zip(trajectory.times, trajectory.q, trajectory.v, strict=True)
+    ]
+    xs = np.array([x for x, _ in states]).reshape(len(times), beam.m)
+    vs = np.array([v for _, v in states]).reshape(len(times), beam.m)
+    history = SpinHistory.of(beam, times, xs, vs)
+    status, message = trajectory.status, trajectory.message
+    if status == "ok" and beam.driven and history.supercritical_since is not None:
         status = "failed"
         message = (
             f"the {beam.variant} floating-frame model ends above its critical speed "
-            f"{beam.critical_speed:.4g} rad/s (since t = {monitor.supercritical_since:.4g} s): "
+            f"{beam.critical_speed:.4g} rad/s (since t = {history.supercritical_since:.4g} s): "
             "its deflection grows without bound, so the result is not physical."
         )
     if status == "failed" and beam.variant == "linear":
-        message += monitor.explain()
-    if monitor.max_deflection > VALIDITY * beam.beam.length:
-        monitor.note = (
-            f"the tip deflection in the frame reached {monitor.max_deflection:.3g} m, "
-            f"{100 * monitor.max_deflection / beam.beam.length:.0f} % of the beam length: the "
+        message += history.explain(beam)
+    notes = [trajectory.note] if trajectory.note else []
+    if history.max_deflection > VALIDITY * beam.beam.length:
+        notes.append(
+            f"the tip deflection in the frame reached {history.max_deflection:.3g} m, "
+            f"{100 * history.max_deflection / beam.beam.length:.0f} % of the beam length: the "
             "floating-frame models assume small deformation (ANCF does not)"
         )
-    stats.wall_time = clock.perf_counter() - started
-    return _result(beam, options, probes, stats, times, xs, vs, status, message, monitor)
-
-
-def _run_fixed(beam, options, stats, monitor, x0, v0, progress):
-    stepper = FIXED_STEPPERS[options.integrator](beam, options, stats)
-    free = beam.free
-    t = 0.0
-    times, xs, vs = [t], [x0], [v0]
-    try:
-        stepper.start(t, x0[free], v0[free])
-    except StepFailed as error:
-        return (
-            np.array(times),
-            np.array(xs),
-            np.array(vs),
-            "failed",
-            f"{options.integrator}: {error}.",
-        )
-    h = options.time_step
-    h_min = options.time_step / 2**options.max_step_cuts
-    successes, status, message = 0, "ok", ""
-    last_report = clock.perf_counter()
-    while t < options.end_time * (1 - 1e-12):
-        h_try = min(h, options.end_time - t)
-        saved = (stepper.x.copy(), stepper.v.copy())
-        try:
-            stepper.step(t, h_try)
-        except (StepFailed, np.linalg.LinAlgError, ValueError) as error:
-            stats.rejected_steps += 1
-            stepper.x, stepper.v = saved
-            h, successes = 0.5 * h_try, 0
-            if h < h_min:
-                status = "failed"
-                message = (
-                    f"{options.integrator} failed at t = {t:.6g} s (h = {h_try:.3g} s): {error} "
-                    "at the smallest allowed step."
-                )
-                break
-            continue
-        t += h_try
-        stats.steps += 1
-        reason = monitor.check(t, stepper.x, stepper.v)
-        x, v = beam.full_state(t, stepper.x, stepper.v)
-        if reason or stats.steps % options.every == 0 or t >= options.end_time * (1 - 1e-12):
-            times.append(t)
-            xs.append(x)
-            vs.append(v)
-        if reason:
-            status, message = "failed", f"stopped at t = {t:.6g} s: {reason}."
-            break
-        if h_try < options.time_step and h_try == h:
-            successes += 1
-            if successes >= 4:
-                h, successes = min(2 * h, options.time_step), 0
-        if progress is not None and clock.perf_counter() - last_report > 0.2:
-            last_report = clock.perf_counter()
-            progress(t, options.end_time, stats.steps)
-    return np.array(times), np.array(xs), np.array(vs), status, message
-
-
-def _run_scipy(beam, options, stats, monitor, x0, v0):
-    from scipy.integrate import solve_ivp
-
-    free = beam.free
-    f = len(x0[free])
-
-    def rhs(t, y):
-        stats.force_evaluations += 1
-        a, _ = beam.acceleration(t, y[:f], y[f:])
-        return np.concatenate((y[f:], a))
-
-    def jacobian(t, y):
-        stats.jacobian_evaluations += 1
-        _, jac = beam.acceleration(t, y[:f], y[f:], jacobian=True)
-        return np.block([[np.zeros((f, f)), np.eye(f)], [jac]])
-
-    def diverged(t, y):
-        deflection = abs(float(beam.modal.tip_modes @ beam.full_state(t, y[:f], y[f:])[0][1:]))
-        return monitor.limit * beam.beam.length - deflection
-
-    diverged.terminal = True
-    interval = options.time_step * options.every
-    grid = np.arange(0.0, options.end_time, interval)
-    grid = np.r_[grid, options.end_time] if options.end_time - grid[-1] > 1e-12 * interval else grid
-    extra = {"jac": jacobian} if SCIPY_METHODS[options.integrator] == "Radau" else {}
-    solution = solve_ivp(
-        rhs,
-        (0.0, options.end_time),
-        np.r_[x0[free], v0[free]],
-        method=SCIPY_METHODS[options.integrator],
-        t_eval=grid,
-        events=diverged,
-        rtol=options.tolerance,
-        atol=options.tolerance * 1e-3,
-        **extra,
-    )
-    stats.factorizations = int(solution.nlu)
-    times = list(solution.t)
-    states = [solution.y[:, k] for k in range(solution.y.shape[1])]
-    status, message = "ok", ""
-    if solution.status == 1 and solution.t_events[0].size:  # stopped by the divergence event
-        t_stop = float(solution.t_events[0][0])
-        times.append(t_stop)
-        states.append(solution.y_events[0][0])
-    elif solution.status != 0:
-        status, message = "failed", f"{options.integrator} failed: {solution.message}"
-    xs, vs = [], []
-    for t, y in zip(times, states, strict=True):
-        reason = monitor.check(t, y[:f], y[f:])
-        x, v = beam.full_state(t, y[:f], y[f:])
-        xs.append(x)
-        vs.append(v)
-        if reason and status == "ok":
-            status, message = "failed", f"stopped at t = {t:.6g} s: {reason}."
-    stats.steps = len(times) - 1  # output intervals: solve_ivp does not report its steps
-    return np.array(times), np.array(xs), np.array(vs), status, message
+    extra = {
+        **beam.describe(),
+        **engine,
+        "integrator": options.integrator,
+        "max_deflection": history.max_deflection,
+        "first_supercritical_time": history.first_supercritical,
+        **({"note": "; ".join(notes)} if notes else {}),
+        "modal_state": xs,
+        "modal_rate": vs,
+    }
+    work = np.array(trajectory.work)
+    return _result(beam, options, probes, stats, times, xs, vs, work, status, message, extra)
 
 
 def _absolute_coordinates(beam: FloatingFrameBeam, xs: np.ndarray, vs: np.ndarray):
@@ -302,26 +215,12 @@ def ancf_system(beam: FloatingFrameBeam):
     return System(model, beam.backend)
 
 
-def _result(beam, options, probes, stats, times, xs, vs, status, message, monitor) -> Result:
+def _result(beam, options, probes, stats, times, xs, vs, work, status, message, extra) -> Result:
+    """The Result on the FE mesh's ANCF system, with the model's own energies; work: of the
+    tip forces, summed step by step by the driver."""
     system = ancf_system(beam)
     q, qd = _absolute_coordinates(beam, xs, vs)
     out = beam.evaluate_samples(times, xs, vs)
-    tips = out["tip"]
-    forces = np.array([beam.tip_force(t) for t in times]).reshape(len(times), 2)
-    work = np.r_[
-        0.0,
-        np.cumsum(0.5 * np.sum((forces[1:] + forces[:-1]) * np.diff(tips[:, :2], axis=0), axis=1)),
-    ]
-    extra = {
-        **beam.describe(),
-        "engine": "python",
-        "integrator": options.integrator,
-        "max_deflection": monitor.max_deflection,
-        "first_supercritical_time": monitor.first_supercritical,
-        **({"note": monitor.note} if monitor.note else {}),
-        "modal_state": xs,
-        "modal_rate": vs,
-    }
     result = build_result(
         "dynamic",
         system,

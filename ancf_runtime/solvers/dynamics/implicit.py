@@ -101,7 +101,9 @@ class EnergyConserving(Stepper):
     q1 - q0 = h (v0 + v1)/2 and M (v1 - v0)/h + g(q0, q1) - Q(q_mid, t_mid) = 0, where the
     problem's discrete gradient g satisfies g . (q1 - q0) = U(q1) - U(q0) exactly; gravity and
     constant loads are linear, so for a conservative scene T + U + U_g stays at its initial value
-    to the Newton tolerance, at any step size. The problem gives the exact Jacobian of g, so
+    to the Newton tolerance, at any step size. A model whose mass depends on q writes the same
+    step in momenta, (p1 - p0)/h + g = 0 with a discrete gradient of its energy (the floating
+    frame's problem); the unknown is q1 either way. The problem gives the exact Jacobian, so
     Newton converges quadratically; a step is rejected only when Newton fails or the error
     estimate is too large, and both are fixed by a smaller step.
 

@@ -7,8 +7,10 @@ Every model that the dynamics core runs (ANCF beams here, the floating-frame bea
   (c_a, c_v, c_q) are given, the iteration matrix c_a dr/da + c_v dr/dv + c_q dr/dq in the
   storage of ``layout`` (dense, banded or sparse; LU, never Cholesky);
 - ``acceleration(q, v, t)``: the a that makes r zero (explicit methods, the first step);
-- ``energy_residual(...)``: the step equations of the energy-conserving scheme, whose discrete
-  gradient is the model's physics;
+- ``energy_residual(...)``: the step equations of the energy-conserving scheme in the unknown
+  q1 (with v1 = 2 (q1 - q0)/h - v0), whose discrete gradient is the model's physics: in
+  M (v1 - v0)/h for a constant mass (ANCF), in momenta (p1 - p0)/h for a configuration-dependent
+  one (the floating frame);
 - ``energies(q, v, t)`` and ``check(q, v, t)``: what the divergence monitor watches.
 
 The stepper logic (generalized-alpha, the energy-conserving midpoint rule, RK4, Dormand-Prince,
