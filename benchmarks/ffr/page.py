@@ -18,18 +18,38 @@ Writes docs/floating_frame.md and docs/figures/ff_*.png and prints the tables.
 from __future__ import annotations
 
 import argparse
+import datetime
 import platform
 
+import numpy as np
+
 from ancf_runtime import floating_frame as ff
+from ancf_runtime.kernels.compiler import CompilerUnavailable
+from ancf_runtime.kernels.compiler import compiler as c_compiler
 
 from .. import REPO_ROOT
 from ..cases import KANE, KANE_LENGTH, spin_up_beam
+from ..machine import available_cpus, cpu_name, load_average
 from ..plotting import pyplot
 from ..references import bending_frequency, euler_bernoulli_roots
 from .sections import TARGETS, figure4, spin_up_section, timing_section
 
 DOCS = REPO_ROOT / "docs"
 FIGURES = DOCS / "figures"
+
+
+def machine_note() -> str:
+    """CPU, cores, load, Python, NumPy and the C compiler of this run, in one phrase."""
+    load = load_average()
+    try:
+        compiler = c_compiler()[1].splitlines()[0]
+    except CompilerUnavailable:
+        compiler = "no C compiler"
+    return (
+        f"{cpu_name()}, {available_cpus()} cores"
+        + (f", load average {load:.1f} at the end" if load is not None else "")
+        + f", Python {platform.python_version()}, NumPy {np.__version__}, {compiler} -O3"
+    )
 
 
 def critical_speed_check() -> tuple[float, float]:
@@ -86,6 +106,15 @@ def write_page(sections: dict, numbers: dict, repeat: int, quick: bool) -> str:
         ')  # a results.Result; result.status == "failed" when the model diverges',
         "```",
         "",
+        "The model is a DynamicProblem of the one integration core (`floating_frame/problem.py`):",
+        "r = a - A(x, x', t) with the Jacobians of the generated modal kernels. Every integrator",
+        "runs on it, through the same driver as ANCF (error control, samples, divergence monitor);",
+        "generalized-alpha, energy-conserving and rk4 run in the C engine",
+        "(`solvers/cengine/floating_frame_model.h`) where a compiler exists, equal to the Python",
+        "loop to round-off. Its mass M(x) depends on the state, so the energy-conserving step is a",
+        "discrete gradient in momenta, (p1 - p0)/h + g = 0 in the unknown x1 alone, with the exact",
+        "Jacobian from the generated `hamiltonian_<n>` kernels.",
+        "",
         "## 1. The paper's Fig. 4",
         "",
         "![Fig. 4](figures/ff_fig4_tip_deflection.png)",
@@ -102,7 +131,8 @@ def write_page(sections: dict, numbers: dict, repeat: int, quick: bool) -> str:
         "and neither floating-frame model follows ANCF. This is the paper's conclusion: the hybrid "
         "method is for small deformation only. Even there, the energy-conserving integrator "
         f"keeps T + U + U_g within {numbers['fig4']['energy']:.1e} J of zero, at the default "
-        "Newton tolerance of 1e-8 (the tests show 5e-10 J at 1e-10).",
+        "Newton tolerance of 1e-8: its Newton matrix is exact, so two iterations a step reach "
+        "round-off (the tests show 4e-10 J at E = 68.95 GPa).",
         "",
         "## 2. The spin-up beam (Kane, Ryan & Banerjee 1987)",
         "",
@@ -128,19 +158,31 @@ def write_page(sections: dict, numbers: dict, repeat: int, quick: bool) -> str:
         "",
         "## 3. Wall time against error",
         "",
+        f"Measured on {numbers['date']} on this project's machine ({numbers['machine']}); "
+        f"medians of {repeat} runs after a warm-up run. The machine is shared with other jobs, so "
+        "timings vary by about ±30 % with the load.",
+        "",
         "Each point is one setting: the ANCF mesh (2 to 16 elements) and step, or the floating-frame",
-        "variant, number of modes (1 to 6), integrator and step. The error is",
+        "variant, number of modes (1 to 6), integrator and step, all at fixed steps",
+        "(`adaptive = false`: the step is the knob). The error is",
         "max abs(u2 - u2_ref) / max abs(u2_ref) against a converged ANCF reference. The wall time is",
-        f"the median over {repeat} runs of the integration, after a warm-up run. ANCF runs its C",
-        "stepping engine where the model qualifies. A prescribed rotation (Kane's beam) needs its",
-        "Python engine. The 'Python engine' series runs every ANCF setting in that engine too, which",
-        "compares the formulations in the same language. The floating frame always runs a Python loop",
-        "over the generated C kernels. The linear floating frame diverges in Kane's case, so it has no",
-        "points there. The machine is shared, so single timings carry noise of about 20 %.",
+        "that of the integration (SolverStats.wall_time). Both formulations run on the one",
+        "integration core: the C engine where the model qualifies, the Python loop otherwise. The",
+        "floating frame runs in C in every case (generalized-alpha, energy-conserving and rk4;",
+        "`cengine/floating_frame_model.h` around the generated modal kernels). ANCF runs in C on the",
+        "pendulum; its C engine has no prescribed rotation, so on Kane's beam ANCF runs only in its",
+        "Python engine. The 'Python engine' series run ANCF and the stiffened floating frame in the",
+        "Python loop, which compares the formulations in the same language (last column). The linear",
+        "floating frame diverges in Kane's case, so it has no points there.",
         "",
         "![work-precision](figures/ff_work_precision.png)",
         "",
         *sections["timing"],
+        "",
+        'The paper\'s timing claim ("10 vs 80": the hybrid model about 8x faster than ANCF), '
+        "measured:",
+        "",
+        *claim_summary(numbers["timing"]),
         "",
         "Where each wins:",
         "",
@@ -161,7 +203,34 @@ def write_page(sections: dict, numbers: dict, repeat: int, quick: bool) -> str:
     return "\n".join(page)
 
 
+def claim_summary(timing: dict) -> list[str]:
+    """ANCF's time over the floating frame's at the tightest error both reach, per case."""
+    out = []
+    for name, title in (("pendulum", "the paper pendulum"), ("kane6", "Kane's spin-up to 6 rad/s")):
+        both = [t for t in TARGETS if all(timing[name][t])]
+        if not both:
+            out.append(f"- {title}: no floating-frame setting reaches an error ANCF reaches.")
+            continue
+        target = min(both)
+        a, f = timing[name][target]
+        python, f_python = timing[name][("python", target)]
+        line = (
+            f"- {title}, at {100 * target:g} % error (the tightest both reach): "
+            f"ANCF {a.wall:.3g} s ({a.setting.label}, {a.engine} engine) against "
+            f"{f.wall:.3g} s for the floating frame in C ({f.setting.label}): "
+            f"{a.wall / f.wall:.2g}x"
+        )
+        if python is not None and f_python is not None:
+            line += (
+                f"; both in the Python loop {python.wall:.3g} s against {f_python.wall:.3g} s: "
+                f"{python.wall / f_python.wall:.2g}x"
+            )
+        out.append(line + ".")
+    return out
+
+
 def timing_summary(timing: dict) -> list[str]:
+    """Who wins at each error target: C against C where both run there, and both in Python."""
     out = []
     for name, title in (
         ("pendulum", "paper pendulum, E = 68.95 GPa"),
@@ -171,7 +240,7 @@ def timing_summary(timing: dict) -> list[str]:
         parts = []
         for target in TARGETS:
             a, f = timing[name][target]
-            python, _ = timing[name][("python", target)]
+            python, f_python = timing[name][("python", target)]
             if a and f:
                 ratio = a.wall / f.wall
                 winner = (
@@ -180,13 +249,14 @@ def timing_summary(timing: dict) -> list[str]:
                     else ("floating frame" if ratio > 1 else "ANCF")
                 )
                 same = (
-                    f"; ANCF's Python engine {python.wall:.3g} s, {python.wall / f.wall:.2g}x the FFR"
-                    if python is not None and python is not a
+                    f"; both in Python {python.wall:.3g} s against {f_python.wall:.3g} s, "
+                    f"{python.wall / f_python.wall:.2g}x"
+                    if python is not None and f_python is not None
                     else ""
                 )
                 parts.append(
-                    f"at {100 * target:g} % error: {winner} "
-                    f"({a.wall:.3g} s ANCF, {a.engine} engine, vs {f.wall:.3g} s FFR{same})"
+                    f"at {100 * target:g} % error: {winner} ({a.wall:.3g} s ANCF, "
+                    f"{a.engine} engine, vs {f.wall:.3g} s FFR, c engine: {ratio:.2g}x{same})"
                 )
             elif a:
                 parts.append(f"at {100 * target:g} % error: only ANCF ({a.wall:.3g} s)")
@@ -212,6 +282,7 @@ def main(argv: list[str] | None = None) -> int:
         print("\n".join(sections[key]))
     print("== timing")
     sections["timing"], numbers["timing"] = timing_section(plt, args.quick, args.repeat, FIGURES)
+    numbers["date"], numbers["machine"] = datetime.date.today().isoformat(), machine_note()
     print("\n".join(sections["timing"]))
     page = write_page(sections, numbers, args.repeat, args.quick)
     (DOCS / "floating_frame.md").write_text(page)

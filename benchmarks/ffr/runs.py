@@ -63,15 +63,16 @@ class Setting:
     elements: int = 4  # ANCF mesh
     modes: int = 3  # floating frame
     spectral_radius: float = 0.9  # generalized-alpha (1: trapezoidal, used by the references)
-    engine: str = "auto"  # ANCF: the C stepping engine when the model qualifies, or "python"
+    engine: str = "auto"  # the C stepping engine when the model qualifies, or "python"
+    adaptive: bool = False  # fixed steps: the step is the knob of the sweep
 
     @property
     def label(self) -> str:
+        engine = ", Python engine" if self.engine == "python" else ""
         if self.formulation == "ancf":
-            engine = ", Python engine" if self.engine == "python" else ""
             return f"ANCF {self.elements} el, h={self.time_step:g}{engine}"
         modes = f"{self.modes} mode{'s' if self.modes > 1 else ''}"
-        return f"FFR {self.formulation} {modes}, {self.integrator} h={self.time_step:g}"
+        return f"FFR {self.formulation} {modes}, {self.integrator} h={self.time_step:g}{engine}"
 
 
 def run(case: Case, setting: Setting, every_time: float) -> Result:
@@ -84,6 +85,7 @@ def run(case: Case, setting: Setting, every_time: float) -> Result:
         every=every,
         spectral_radius=setting.spectral_radius,
         engine=setting.engine,
+        adaptive=setting.adaptive,
     )
     if setting.formulation == "ancf":
         system, beam = case.build(setting.elements)
@@ -95,6 +97,7 @@ def run(case: Case, setting: Setting, every_time: float) -> Result:
         stiffening=setting.formulation == "stiffened",
         options=options,
         probes=case.probes(beam),
+        backend=system.backend,
     )
 
 
@@ -134,10 +137,18 @@ def sweep(case: Case, quick: bool) -> list[Setting]:
         for n in elements
         for h in ancf_steps
     ]
-    for variant in ("stiffened", "linear"):
-        integrators = ("energy-conserving", "rk4") if variant == "stiffened" else ("rk4",)
-        for integrator in integrators:
-            settings += [Setting(variant, integrator, h, modes=n) for n in modes for h in ffr_steps]
+    for variant, integrator in (
+        ("stiffened", "energy-conserving"),
+        ("stiffened", "rk4"),
+        ("linear", "rk4"),
+    ):
+        settings += [Setting(variant, integrator, h, modes=n) for n in modes for h in ffr_steps]
+    # the floating frame's Python loop, to compare with ANCF's Python engine (fewer modes)
+    settings += [
+        Setting("stiffened", "energy-conserving", h, modes=n, engine="python")
+        for n in modes[1:4]
+        for h in ffr_steps
+    ]
     return settings
 
 

@@ -139,18 +139,19 @@ def spin_up_section(plt, quick: bool, figures: Path) -> tuple[list[str], dict]:
 SERIES_COLORS = {
     "ANCF (generalized-alpha, C engine)": "C0",
     "ANCF (generalized-alpha, Python engine)": "C1",
-    "FFR linear (rk4, Python loop)": "C2",
-    "FFR stiffened (energy-conserving, Python loop)": "C3",
-    "FFR stiffened (rk4, Python loop)": "C4",
+    "FFR linear (rk4, C engine)": "C2",
+    "FFR stiffened (energy-conserving, C engine)": "C3",
+    "FFR stiffened (rk4, C engine)": "C4",
+    "FFR stiffened (energy-conserving, Python engine)": "C5",
 }
 TARGETS = (0.1, 0.03, 0.01, 3e-3, 1e-3)  # relative deflection errors of the tables
 
 
 def series_of(m: Measurement) -> str:
-    s = m.setting
+    s, engine = m.setting, "C" if m.engine == "c" else "Python"
     if s.formulation == "ancf":
-        return f"ANCF (generalized-alpha, {'C' if m.engine == 'c' else 'Python'} engine)"
-    return f"FFR {s.formulation} ({s.integrator}, Python loop)"
+        return f"ANCF (generalized-alpha, {engine} engine)"
+    return f"FFR {s.formulation} ({s.integrator}, {engine} engine)"
 
 
 def pareto(points: list[Measurement]) -> list[Measurement]:
@@ -179,7 +180,7 @@ def fastest(
 
 def timing_section(plt, quick: bool, repeat: int, figures: Path) -> tuple[list[str], dict]:
     cases = (PENDULUM, KANE6, SOFT)
-    lines, numbers = [], {}
+    lines, numbers, present = [], {}, set()
     fig, axes = plt.subplots(1, len(cases), figsize=(15, 4.8))
     for ax, case in zip(axes, cases, strict=True):
         print(f"timing {case.title}")
@@ -189,9 +190,10 @@ def timing_section(plt, quick: bool, repeat: int, figures: Path) -> tuple[list[s
         by_series: dict[str, list[Measurement]] = {}
         for m in measurements:
             by_series.setdefault(series_of(m), []).append(m)
+        present |= set(by_series)
         for series, points in sorted(by_series.items()):
             finite = [m for m in points if math.isfinite(m.error)]
-            color = SERIES_COLORS[series]
+            color = SERIES_COLORS.get(series, "C7")
             ax.loglog(
                 [m.wall for m in finite],
                 [m.error for m in finite],
@@ -217,7 +219,10 @@ def timing_section(plt, quick: bool, repeat: int, figures: Path) -> tuple[list[s
         ]
         rows = []
         for target in TARGETS:
-            a, f = fastest(measurements, target, "ancf"), fastest(measurements, target, "ffr")
+            a = fastest(measurements, target, "ancf")
+            f = fastest(measurements, target, "ffr", engine="c")
+            python = fastest(measurements, target, "ancf", engine="python")
+            f_python = fastest(measurements, target, "ffr", engine="python")
             rows.append(
                 [
                     f"{target:g}",
@@ -226,16 +231,18 @@ def timing_section(plt, quick: bool, repeat: int, figures: Path) -> tuple[list[s
                     f.setting.label if f else "none reaches it",
                     f"{f.wall:.3g}" if f else "-",
                     f"{a.wall / f.wall:.2g}" if a and f else "-",
+                    f"{python.wall / f_python.wall:.2g}" if python and f_python else "-",
                 ]
             )
             numbers[case.name][target] = (a, f)
-            python = fastest(measurements, target, "ancf", engine="python")
-            numbers[case.name][("python", target)] = (python, f)
-        headers = ["error target", "fastest ANCF", "wall (s)", "fastest floating frame"]
-        lines += [*pipe_table([*headers, "wall (s)", "ANCF / FFR"], rows), ""]
+            numbers[case.name][("python", target)] = (python, f_python)
+        headers = ["error target", "fastest ANCF", "wall (s)", "fastest floating frame (C)"]
+        headers += ["wall (s)", "ANCF / FFR", "both in Python: ANCF / FFR"]
+        lines += [*pipe_table(headers, rows), ""]
     axes[0].set_ylabel("max abs(u2 - u2_ref) / max abs(u2_ref)")
-    handles = [plt.Line2D([], [], color=c, marker="o", ms=4) for c in SERIES_COLORS.values()]
-    axes[0].legend(handles, list(SERIES_COLORS), fontsize=7, loc="lower left")
+    shown = [name for name in SERIES_COLORS if name in present]
+    handles = [plt.Line2D([], [], color=SERIES_COLORS[n], marker="o", ms=4) for n in shown]
+    axes[0].legend(handles, shown, fontsize=7, loc="lower left")
     fig.suptitle(f"Wall time against error (median of {repeat} runs; lines: Pareto fronts)")
     fig.tight_layout()
     save(fig, figures / "ff_work_precision.png", dpi=120)
