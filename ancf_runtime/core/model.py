@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +25,8 @@ BENDING_MODELS = tuple(_OPTIONS["bending"])
 QUADRATURES = tuple(_OPTIONS["quadrature"])
 N_DOF = 8  # coordinates of an element: [r, r'] at both ends
 MAX_ELEMENTS = 10_000  # per beam: a sanity limit against typos such as elements = 40000000
+MAX_NAME_LENGTH = 64  # beam and probe names become file names (probe_<name>.csv)
+MAX_LENGTH = 1e6  # m: a beam longer than 1000 km is a typo, and its floats lose the element scale
 JOINT_TYPES = ("pin", "clamp", "revolute", "weld")
 LOAD_TYPES = ("force", "moment")
 ROTATION_PROFILES = ("constant", "spin-up")
@@ -51,6 +54,15 @@ def _vector(value, what: str) -> tuple[float, float]:
     return (_finite(x, f"{what}[0]"), _finite(y, f"{what}[1]"))
 
 
+def _parameters(values, where: str) -> tuple[tuple[str, float], ...]:
+    """{name: value} or (name, value) pairs as sorted pairs of finite numbers."""
+    pairs = dict(values)
+    for name in pairs:
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"{where}: parameter names are non-empty strings, got {name!r}")
+    return tuple((k, _finite(pairs[k], f"{where}: parameter {k!r}")) for k in sorted(pairs))
+
+
 @dataclass(frozen=True)
 class Formulation:
     """Element model choice: the key of a generated kernel module."""
@@ -58,8 +70,13 @@ class Formulation:
     axial: str = "green-lagrange"
     bending: str = "exact"
     quadrature: str = "full"
+    #: A user formulation (docs/formulations.md): the path of its Python file, whose energies
+    #: replace axial and bending; its kernels are generated on first use.
+    file: str | None = None
 
     def __post_init__(self) -> None:
+        if self.file is not None:
+            object.__setattr__(self, "file", str(Path(self.file).resolve()))
         for value, allowed, key in (
             (self.axial, AXIAL_MODELS, "axial"),
             (self.bending, BENDING_MODELS, "bending"),
@@ -69,6 +86,8 @@ class Formulation:
                 raise ValueError(f"unknown {key} model {value!r}; allowed: {', '.join(allowed)}")
 
     def describe(self) -> str:
+        if self.file is not None:
+            return f"user formulation {Path(self.file).name} ({self.quadrature} quadrature)"
         return f"{self.axial} + {self.bending} ({self.quadrature} quadrature)"
 
 
@@ -96,25 +115,36 @@ class Beam:
     area: float
     second_moment: float
     formulation: Formulation | None = None  # None: the model's formulation
+    #: The parameters of a user formulation, {name: value} (stored as sorted (name, value) pairs).
+    parameters: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        where = f"beam {self.name!r}"
         if not isinstance(self.name, str) or not self.name:
             raise ValueError("a beam needs a non-empty name")
+        if len(self.name) > MAX_NAME_LENGTH:
+            raise ValueError(
+                f"beam name {self.name[:20]!r}... is {len(self.name)} characters long; "
+                f"at most {MAX_NAME_LENGTH}"
+            )
+        where = f"beam {self.name!r}"
+        object.__setattr__(self, "parameters", _parameters(self.parameters, where))
         object.__setattr__(self, "start", _vector(self.start, f"{where}: start"))
         object.__setattr__(self, "end", _vector(self.end, f"{where}: end"))
         if (
             isinstance(self.elements, bool)
             or not isinstance(self.elements, (int, np.integer))
-            or self.elements < 1
+            or not 1 <= self.elements <= MAX_ELEMENTS
         ):
             raise ValueError(
-                f"{where}: elements must be a whole number >= 1, got {self.elements!r}"
+                f"{where}: elements must be a whole number in 1..{MAX_ELEMENTS}, "
+                f"got {self.elements!r}"
             )
         for key in ("density", "youngs_modulus", "area", "second_moment"):
             object.__setattr__(self, key, _positive(getattr(self, key), f"{where}: {key}"))
         if self.length <= 0:
             raise ValueError(f"{where}: start and end coincide (zero length)")
+        if not self.length <= MAX_LENGTH:
+            raise ValueError(f"{where}: length {self.length:g} m is above {MAX_LENGTH:g} m")
 
     @property
     def length(self) -> float:
@@ -178,12 +208,14 @@ class Rotation:
 @dataclass(frozen=True)
 class Joint:
     """A linear joint. `pin` and `clamp` fix a beam point to the ground; `revolute` and
-    `weld` connect two beam points (position; weld also the slope, at its reference angle)."""
+    `weld` connect two beam points (position; weld also the slope, at its reference angle).
+    name: labels its reactions (default: joint<i>, i its index in the model)."""
 
     type: str
     at: Point
     other: Point | None = None
     rotation: Rotation | None = None
+    name: str | None = None
 
     def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
@@ -267,8 +299,14 @@ class Model:
         for point in (joint.at, joint.other):
             if point is not None:
                 self.check_point(point, f"{joint.type} joint")
+        if joint.name is not None and joint.name in self.joint_names():
+            raise ValueError(f"duplicate joint name {joint.name!r}")
         self.joints.append(joint)
         return joint
+
+    def joint_names(self) -> list[str]:
+        """The label of every joint in model order: its name, else joint<i>."""
+        return [j.name or f"joint{i}" for i, j in enumerate(self.joints)]
 
     def add_load(self, load: Load) -> Load:
         self.check_point(load.at, f"{load.type} load")

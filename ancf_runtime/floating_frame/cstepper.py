@@ -86,6 +86,7 @@ class FloatingFrameCStepper(CStepper):
             "mass0": np.ascontiguousarray(problem.mass, dtype=float),
         }
         config = {"elements": 0, "kl": problem.n - 1, "ku": problem.n - 1, "loads": len(loads)}
+        config["extras"] = 0  # no per-element kernel inputs (a layout entry of ANCF)
         self.start(problem, options, library, config, arrays)
 
     def reason(self) -> str:

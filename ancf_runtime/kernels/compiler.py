@@ -7,6 +7,10 @@ text of every such header, found as the compiler finds it: next to the including
 in the include directory (passed as ``-I``). A source without such includes keeps the key it
 always had. The library is written to a temporary name and renamed into place, so concurrent
 processes can compile the same kernel.
+
+Every compile is announced to the observers (:func:`observe`) before it starts and its time
+is added to :func:`compile_seconds`, so that a run can say "compiling kernels (first run)..."
+and report the compile time apart from its analysis.
 """
 
 from __future__ import annotations
@@ -20,7 +24,10 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Sequence
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
@@ -32,6 +39,26 @@ _QUOTED_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILI
 
 class CompilerUnavailable(RuntimeError):
     """No working C compiler: callers fall back to the NumPy kernels."""
+
+
+_OBSERVERS: list[Callable[[str], None]] = []
+_SECONDS = [0.0]  # compile time of this process
+_LOCK = threading.Lock()
+
+
+@contextmanager
+def observe(callback: Callable[[str], None]) -> Iterator[None]:
+    """Call `callback(source file name)` before each compile that starts inside the block."""
+    _OBSERVERS.append(callback)
+    try:
+        yield
+    finally:
+        _OBSERVERS.remove(callback)
+
+
+def compile_seconds() -> float:
+    """Wall time (s) this process has spent compiling C sources (cache hits cost nothing)."""
+    return _SECONDS[0]
 
 
 @cache
@@ -97,6 +124,15 @@ def cache_key(
     return digest.hexdigest()[:24]
 
 
+def library_path(
+    source_path: Path, flags: tuple[str, ...] = CFLAGS, include_dir: Path | None = None
+) -> Path:
+    """Where the cache keeps (or will keep) the library of a C source; compiles nothing."""
+    source = source_path.read_text()
+    key = cache_key(source, flags, included_headers(source_path, include_dir, source))
+    return cache_dir() / "c" / key / f"{source_path.stem}.so"
+
+
 def compile_library(
     source_path: Path, flags: tuple[str, ...] = CFLAGS, include_dir: Path | None = None
 ) -> Path:
@@ -105,39 +141,61 @@ def compile_library(
     include_dir: where its quoted includes are, besides its own folder (passed as -I); the
     text of every included header is part of the cache key.
     """
-    source = source_path.read_text()
-    key = cache_key(source, flags, included_headers(source_path, include_dir, source))
-    target_dir = cache_dir() / "c" / key
-    target = target_dir / f"{source_path.stem}.so"
+    target = library_path(source_path, flags, include_dir)
     if target.exists():
         return target
+    for callback in list(_OBSERVERS):
+        callback(source_path.name)
+    started = time.perf_counter()
+    try:
+        _compile(source_path, flags, include_dir, target)
+    finally:
+        with _LOCK:
+            _SECONDS[0] += time.perf_counter() - started
+    return target
+
+
+def _compile(
+    source_path: Path, flags: tuple[str, ...], include_dir: Path | None, target: Path
+) -> None:
+    """Compile into a temporary name in the target's folder, then rename it into place."""
+    target_dir = target.parent
     target_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(suffix=".so", dir=target_dir)
     os.close(fd)
     try:
-        result = subprocess.run(
-            [
-                compiler()[0],
-                *flags,
-                *([f"-I{include_dir}"] if include_dir is not None else []),
-                "-o",
-                tmp_name,
-                str(source_path),
-                "-lm",
-            ],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        if result.returncode != 0:
-            raise CompilerUnavailable(
-                f"compiling {source_path.name} failed:\n{result.stderr.strip()}"
-            )
+        build(source_path, Path(tmp_name), flags, include_dir)
         os.replace(tmp_name, target)
     finally:
         if os.path.exists(tmp_name):
             os.unlink(tmp_name)
-    return target
+
+
+def build(
+    source_path: Path,
+    output: Path,
+    flags: tuple[str, ...] = CFLAGS,
+    include_dir: Path | None = None,
+) -> Path:
+    """Compile a C source into the shared library `output`, outside the cache (the checks of a
+    user formulation build there); raises CompilerUnavailable."""
+    result = subprocess.run(
+        [
+            compiler()[0],
+            *flags,
+            *([f"-I{include_dir}"] if include_dir is not None else []),
+            "-o",
+            str(output),
+            str(source_path),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    if result.returncode != 0:
+        raise CompilerUnavailable(f"compiling {source_path.name} failed:\n{result.stderr.strip()}")
+    return output
 
 
 def load_library(source_path: Path, include_dir: Path | None = None) -> ctypes.CDLL:

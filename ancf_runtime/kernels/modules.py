@@ -77,8 +77,22 @@ class Kernel:
             self.impl(*arrays)
 
 
+_WARNED: set[str] = set()
+
+
+def warn_once(message: str, stacklevel: int = 2) -> None:
+    """A UserWarning that this process shows once, however many modules hit the same cause."""
+    if message not in _WARNED:
+        _WARNED.add(message)
+        warnings.warn(message, stacklevel=stacklevel + 1)
+
+
 class KernelModule:
-    """The kernels of one generated module, as attributes (``module.elastic_force(...)``)."""
+    """The kernels of one generated module, as attributes (``module.elastic_force(...)``).
+
+    backend: "c" or "numpy", what runs; numpy_reason: why NumPy runs ("" on C): the backend
+    asked for, or the reason the C library could not be built.
+    """
 
     def __init__(self, name: str, folder: Path, backend: str) -> None:
         if backend not in BACKENDS:
@@ -88,7 +102,10 @@ class KernelModule:
         python = _import_numpy_module(folder / f"{name}.py")
         self.variant = python.VARIANT
         self.operation_counts = python.OPERATION_COUNTS
+        #: A user formulation's parameters and their units (user_formulations.py); else none.
+        self.parameter_units: dict[str, str] = {}
         library = None
+        self.numpy_reason = "the NumPy backend was asked for" if backend == "numpy" else ""
         if backend in ("auto", "c"):
             try:
                 library = compiler.load_library(folder / f"{name}.c")
@@ -97,9 +114,8 @@ class KernelModule:
                     raise KernelUnavailable(
                         f"the C backend is unavailable: {error}", setting="backend"
                     ) from error
-                warnings.warn(
-                    f"C kernels unavailable ({error}); using the NumPy backend", stacklevel=3
-                )
+                self.numpy_reason = f"C kernels unavailable: {error}"
+                warn_once(f"{self.numpy_reason}; using the NumPy backend", stacklevel=3)
         self.backend = "c" if library is not None else "numpy"
         if library is not None:
             abi = getattr(library, f"ancf_{name}_abi_version")()
@@ -132,7 +148,9 @@ class KernelModule:
 _LOADED: dict[tuple[str, str], KernelModule] = {}
 
 
-def _load(name: str, folder: Path, backend: str) -> KernelModule:
+def load_folder(name: str, folder: Path, backend: str) -> KernelModule:
+    """The module `name` of a folder of generated files, loaded once per process and backend
+    (module names are unique: a user formulation's includes the hash of its file)."""
     key = (name, backend)
     if key not in _LOADED:
         _LOADED[key] = KernelModule(name, folder, backend)
@@ -144,12 +162,12 @@ def load_module(name: str, backend: str = "auto") -> KernelModule:
     if name not in manifest()["modules"]:
         shipped = ", ".join(sorted(manifest()["modules"]))
         raise ValueError(f"no shipped kernel module {name!r} (shipped: {shipped})")
-    return _load(name, generated_dir(), backend)
+    return load_folder(name, generated_dir(), backend)
 
 
 def load_common(backend: str = "auto") -> KernelModule:
     """Mass, gravity, load and kinematics kernels (formulation independent)."""
-    return _load(common_module(), generated_dir(), backend)
+    return load_folder(common_module(), generated_dir(), backend)
 
 
 def load_variant(
@@ -163,4 +181,4 @@ def load_variant(
     folder = generated_dir()
     if name not in manifest()["modules"]:
         folder = generate_on_demand(name, axial, bending, quadrature)
-    return _load(name, folder, backend)
+    return load_folder(name, folder, backend)

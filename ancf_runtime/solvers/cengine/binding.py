@@ -22,6 +22,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ...core.element_inputs import extra_input_names
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats
 from ...core.system import System
@@ -61,6 +62,15 @@ STAT_FIELDS = (
 )
 
 
+def extra_rows(system: System) -> np.ndarray:
+    """The C engine's extra array of the one element group: a row per element of every extra
+    input of its force kernel, in signature order (stepper_model.h)."""
+    group = system.groups[0]
+    names = extra_input_names(group.module.elastic_force)
+    columns = [group.inputs[name].reshape(system.n_elements, -1) for name in names]
+    return np.ascontiguousarray(np.hstack([np.zeros((system.n_elements, 0)), *columns]))
+
+
 class CStepper:
     """One running C stepper: the C state, the stored output rows and the statistics.
 
@@ -72,11 +82,13 @@ class CStepper:
     def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
         self.system, self.plan = system, plan
         force_loads = list(system.point_forces)
+        extra = extra_rows(system)
         config = {
             "elements": system.n_elements,
             "kl": plan.bandwidth,
             "ku": plan.bandwidth,
             "loads": len(force_loads),
+            "extras": extra.shape[1],
         }
         gravity = (
             system.reduce(system.gravity_force)
@@ -91,6 +103,7 @@ class CStepper:
             "youngs_modulus": system.youngs_modulus,
             "area": system.area,
             "second_moment": system.second_moment,
+            "extra": extra,
             "mass": np.ascontiguousarray(system.element_mass, dtype=float),
             "applied": np.ascontiguousarray(applied, dtype=float),
             "ramps": np.array([ld.ramp_time for ld, _ in force_loads] or [0.0], dtype=float),
