@@ -32,7 +32,7 @@ from ..cases import KANE, KANE_LENGTH, spin_up_beam
 from ..machine import available_cpus, cpu_name, load_average
 from ..plotting import pyplot
 from ..references import bending_frequency, euler_bernoulli_roots
-from .sections import TARGETS, figure4, spin_up_section, timing_section
+from .sections import TARGETS, claim_table, figure4, spin_up_section, timing_section
 
 DOCS = REPO_ROOT / "docs"
 FIGURES = DOCS / "figures"
@@ -179,8 +179,14 @@ def write_page(sections: dict, numbers: dict, repeat: int, quick: bool) -> str:
         "",
         *sections["timing"],
         "",
-        'The paper\'s timing claim ("10 vs 80": the hybrid model about 8x faster than ANCF), '
-        "measured:",
+        "### The paper's timing claim",
+        "",
+        'The paper reports "10 vs 80": its hybrid model about 8x faster than its ANCF beam, in',
+        "small deformation. Re-measured on the one integration core: at 10 % error and at the",
+        "tightest error both formulations reach, the fastest setting of each formulation in each",
+        f"engine (medians of {repeat} runs; error: max abs(u2 - u2_ref) / max abs(u2_ref)).",
+        "",
+        *claim_table(numbers["timing"]),
         "",
         *claim_summary(numbers["timing"]),
         "",

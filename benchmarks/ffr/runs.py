@@ -124,7 +124,7 @@ def deflection_error(result: Result, ref: Result) -> float:
 def sweep(case: Case, quick: bool) -> list[Setting]:
     """The settings of the work-precision sweep of one case."""
     if case.end_time > 2:  # the spin-up
-        ancf_steps, ffr_steps = (1e-2, 5e-3, 2e-3, 1e-3), (4e-2, 2e-2, 1e-2, 5e-3)
+        ancf_steps, ffr_steps = (1e-2, 5e-3, 2e-3), (4e-2, 2e-2, 1e-2, 5e-3)
     else:
         ancf_steps, ffr_steps = (2e-3, 1e-3, 5e-4, 2.5e-4), (4e-3, 2e-3, 1e-3, 5e-4)
     elements = (2, 4, 8, 16)

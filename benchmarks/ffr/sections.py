@@ -247,3 +247,50 @@ def timing_section(plt, quick: bool, repeat: int, figures: Path) -> tuple[list[s
     fig.tight_layout()
     save(fig, figures / "ff_work_precision.png", dpi=120)
     return lines, numbers
+
+
+CLAIM_CASES = (("pendulum", "paper pendulum"), ("kane6", "spin-up to 6 rad/s"))
+CLAIM_ROWS = (
+    ("ANCF, C engine", "ancf", "c"),
+    ("ANCF, Python engine", "ancf", "python"),
+    ("floating frame, C engine", "ffr", "c"),
+    ("floating frame, Python engine", "ffr", "python"),
+)
+
+
+def claim_table(timing: dict) -> list[str]:
+    """The paper's timing claim re-measured: per case, at 10 % error and at the tightest error
+    both formulations reach, the fastest setting of each formulation in each engine, its error
+    against the reference and its median wall time, over the floating frame's in C."""
+    rows = []
+    for name, title in CLAIM_CASES:
+        measurements = timing[name]["measurements"]
+        both = [
+            t
+            for t in TARGETS
+            if fastest(measurements, t, "ancf") and fastest(measurements, t, "ffr", engine="c")
+        ]
+        for target in sorted({TARGETS[0], *both[-1:]}, reverse=True):
+            ffr_c = fastest(measurements, target, "ffr", engine="c")
+            for label, formulation, engine in CLAIM_ROWS:
+                m = fastest(measurements, target, formulation, engine)
+                ran = any(
+                    x.engine == engine
+                    and (x.setting.formulation == "ancf") == (formulation == "ancf")
+                    for x in measurements
+                )
+                missing = "none reaches it" if ran else "not run (no C engine for this model)"
+                rows.append(
+                    [
+                        title,
+                        f"{100 * target:g} %",
+                        label,
+                        m.setting.label if m else missing,
+                        f"{100 * m.error:.2g} %" if m else "-",
+                        f"{m.wall:.3g}" if m else "-",
+                        f"{m.wall / ffr_c.wall:.3g}" if m and ffr_c else "-",
+                    ]
+                )
+    headers = ["case", "error target", "formulation, engine", "fastest setting"]
+    headers += ["its error", "wall (s)", "wall / floating frame in C"]
+    return pipe_table(headers, rows)
