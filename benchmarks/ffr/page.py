@@ -222,7 +222,8 @@ def claim_summary(timing: dict) -> list[str]:
         python, f_python = timing[name][("python", target)]
         line = (
             f"- {title}, at {100 * target:g} % error (the tightest both reach): "
-            f"ANCF {a.wall:.3g} s ({a.setting.label}, {a.engine} engine) against "
+            f"ANCF {a.wall:.3g} s ({a.setting.label}{', C engine' if a.engine == 'c' else ''}) "
+            "against "
             f"{f.wall:.3g} s for the floating frame in C ({f.setting.label}): "
             f"{a.wall / f.wall:.2g}x"
         )
@@ -262,7 +263,8 @@ def timing_summary(timing: dict) -> list[str]:
                 )
                 parts.append(
                     f"at {100 * target:g} % error: {winner} ({a.wall:.3g} s ANCF, "
-                    f"{a.engine} engine, vs {f.wall:.3g} s FFR, c engine: {ratio:.2g}x{same})"
+                    f"{'C' if a.engine == 'c' else 'Python'} engine, vs {f.wall:.3g} s FFR, "
+                    f"C engine: {ratio:.2g}x{same})"
                 )
             elif a:
                 parts.append(f"at {100 * target:g} % error: only ANCF ({a.wall:.3g} s)")
