@@ -37,6 +37,8 @@ STEPPER_PATTERN = "stepper_{module}.c"
 #: (degree 8 in Y) exactly; reduced uses 3 axial points, the fewest that leave no hourglass mode.
 QUADRATURE_POINTS = {"full": (5, 3), "reduced": (3, 3)}
 
+#: Machines on the beams: follower and distributed loads, rigid bodies, servos.
+MACHINES_MODULE = "element_machines"
 FLOATING_FRAME_MODULE = "floating_frame"
 FLOATING_FRAME_VARIANTS = ("linear", "stiffened")
 #: Modal kernels of the floating-frame beam exist for 1..MAX_MODES modes.

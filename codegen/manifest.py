@@ -19,6 +19,7 @@ from .contract import (
     FLOATING_FRAME_MODULE,
     FLOATING_FRAME_VARIANTS,
     GENERATOR_VERSION,
+    MACHINES_MODULE,
     MAX_MODES,
     MODULE_PATTERN,
     QUADRATURES,
@@ -37,6 +38,7 @@ def render_manifest(modules: list[ModuleSpec]) -> str:
         "sympy_version": sp.__version__,
         "module_pattern": MODULE_PATTERN,
         "common_module": COMMON_MODULE,
+        "machines_module": MACHINES_MODULE,
         "stepper_pattern": STEPPER_PATTERN,
         "floating_frame": {
             "module": FLOATING_FRAME_MODULE,

@@ -234,11 +234,11 @@ def build_kernel(
         )
     ]
     counts = [("required", _operation_count(sections[0].assignments, required_writes))]
-    taken = set(required_symbols)
     for out_name in optional:
+        # Each optional section computes all it needs beyond the required section: any
+        # subset of the optional outputs may be asked for.
         opt_writes = writes_of(out_name)
-        needed = _dependency_closure((w.value for w in opt_writes), defined) - taken
-        taken |= needed
+        needed = _dependency_closure((w.value for w in opt_writes), defined) - required_symbols
         section = Section(
             out_name, tuple(a for a in assignments if a.target in needed), tuple(opt_writes)
         )

@@ -7,12 +7,13 @@ from .contract import (
     BENDING_MODELS,
     COMMON_MODULE,
     FLOATING_FRAME_MODULE,
+    MACHINES_MODULE,
     MAX_MODES,
     QUADRATURES,
     ModelVariant,
 )
 from .program import ModuleSpec
-from .symbolic import floating_frame_kernels, kernels
+from .symbolic import damping, floating_frame_kernels, kernels, machines
 
 #: Variants shipped in generated/. The others are generated on demand into the kernel cache.
 STANDARD_VARIANTS: tuple[ModelVariant, ...] = (
@@ -49,7 +50,18 @@ def variant_module(variant: ModelVariant) -> ModuleSpec:
         variant.module_name,
         f"Elastic kernels of the planar ANCF beam element: {variant.describe()}.",
         variant,
-        kernels.variant_kernels(variant),
+        (*kernels.variant_kernels(variant), damping.damping_force_kernel(variant)),
+    )
+
+
+def machines_module() -> ModuleSpec:
+    """Follower and distributed loads, rigid bodies and servos on the beams."""
+    return ModuleSpec(
+        MACHINES_MODULE,
+        "Machines on planar ANCF beams: follower and distributed loads, rigid bodies at a beam "
+        "point, servos on slope angles; forces with their Jacobians.",
+        None,
+        machines.kernels(),
     )
 
 
@@ -70,4 +82,5 @@ def standard_modules() -> list[ModuleSpec]:
         common_module(),
         *(variant_module(v) for v in STANDARD_VARIANTS),
         floating_frame_module(),
+        machines_module(),
     ]

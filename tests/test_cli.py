@@ -35,6 +35,7 @@ ENERGY_HEADER = [
     "bending [J]",
     "gravity [J]",
     "external [J]",
+    "dissipated [J]",
     "total [J]",
 ]
 SHORT = {  # --set overrides that keep every shipped scene's test run short
@@ -112,7 +113,7 @@ def test_pendulum_npz_content(pendulum) -> None:
     n = len(data["t"])
     assert n == 2001
     assert data["q"].shape == data["qd"].shape == (n, 20)
-    for name in ("kinetic", "axial", "bending", "gravity", "external", "total"):
+    for name in ("kinetic", "axial", "bending", "gravity", "external", "dissipated", "total"):
         assert data[f"energy_{name}"].shape == (n,)
     assert data["probe_tip"].shape == (n, 2)
     assert data["probe_tip_deflection"].shape == (n, 2)
@@ -129,8 +130,8 @@ def test_pendulum_csv_files(pendulum) -> None:
     header, energy = read_csv(out / "energy.csv")
     assert header == ENERGY_HEADER
     data = np.load(out / "result.npz")
-    assert energy.shape == (len(data["t"]), 7)
-    np.testing.assert_allclose(energy[:, 6], data["energy_total"], rtol=1e-9, atol=1e-12)
+    assert energy.shape == (len(data["t"]), 8)
+    np.testing.assert_allclose(energy[:, 7], data["energy_total"], rtol=1e-9, atol=1e-12)
     for name, columns in {
         "tip": ["x [m]", "y [m]"],
         "tip_deflection": ["u1 [m]", "u2 [m]"],
@@ -356,7 +357,7 @@ def test_failed_run_exits_3_with_partial_results(tmp_path: Path) -> None:
     assert 0.0 < data["t"][-1] < 1.0 and len(data["t"]) == info["samples"] > 10
     header, rows = read_csv(tmp_path / "probe_tip.csv")
     assert header == ["t [s]", "x [m]", "y [m]"] and len(rows) == len(data["t"])
-    assert read_csv(tmp_path / "energy.csv")[1].shape == (len(data["t"]), 7)
+    assert read_csv(tmp_path / "energy.csv")[1].shape == (len(data["t"]), 8)
 
 
 def test_rk4_above_the_step_limit_fails(tmp_path: Path) -> None:

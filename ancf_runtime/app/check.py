@@ -49,8 +49,9 @@ def describe(scene: Scene, system: System) -> list[str]:
         )
         for j in model.joints
     ] or ["joints: none"]
-    lines += [f"load: {ld.type} {ld.value} at {_fmt_point(ld.at)}" for ld in model.loads]
-    lines += [f"probe {p.name}: {p.type} at {_fmt_point(p.at)}" for p in scene.probes]
+    lines += [_load_line(ld) for ld in model.loads]
+    lines += _machine_lines(model)
+    lines += [f"probe {p.name}: {p.type} at {p.where}" for p in scene.probes]
     joints = len(model.joints)
     lines.append(
         f"constraints: {system.n_full - system.n} equations from {joints} joint{'s' * (joints != 1)}"
@@ -68,6 +69,40 @@ def describe(scene: Scene, system: System) -> list[str]:
         f"linear solver: {system.layout.kind} LU, bandwidth {system.layout.bandwidth}, n = {system.n}"
     )
     lines.append(_step_limit_line(scene, system))
+    return lines
+
+
+def _load_line(load) -> str:
+    if load.type == "distributed":
+        text = f"load: distributed {load.value} N/m on beam {load.beam} ({load.frame} frame)"
+    else:
+        text = f"load: {load.type} {load.value} at {_fmt_point(load.at)}"
+    return text + (f", time profile {load.time.describe()}" if load.time is not None else "")
+
+
+def _machine_lines(model) -> list[str]:
+    """Damping, bodies and motors, one line each."""
+    lines = [
+        f"damping of beam {b.name}: axial {b.damping.axial:g} s, bending {b.damping.bending:g} s"
+        for b in model.beams
+        if b.damping is not None and b.damping.active
+    ]
+    if model.mass_damping:
+        lines.append(f"mass damping: {model.mass_damping:g} 1/s")
+    lines += [
+        f"mass {b.name}: {b.mass:g} kg at {_fmt_point(b.at)}, inertia {b.inertia:g} kg m^2, "
+        f"offset [{b.offset[0]:g}, {b.offset[1]:g}] m"
+        for b in model.bodies
+    ]
+    for m in model.motors:
+        where = ", ".join(_fmt_point(p) for p in m.points) + (" (ground)" if m.base is None else "")
+        what = (
+            f"servo to angle {m.angle.describe()}, stiffness {m.stiffness:g} N m/rad, "
+            f"damping {m.damping:g} N m s/rad"
+            if m.servo
+            else f"torque {m.torque.describe()}"
+        )
+        lines.append(f"motor {m.name}: {what}, at {where}")
     return lines
 
 

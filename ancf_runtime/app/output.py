@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from ..core.system import System
     from .scene import Scene
 
-ENERGY_COLUMNS = ("kinetic", "axial", "bending", "gravity", "external", "total")
+ENERGY_COLUMNS = ("kinetic", "axial", "bending", "gravity", "external", "dissipated", "total")
 # Every file name a run may write (probe_<name>.csv aside): removed before a new run writes,
 # so that a failed run's partial results never sit beside an earlier run's pictures.
 RESULT_FILES = (
@@ -130,6 +130,10 @@ def write_modes_csv(folder: Path, result: Result) -> list[str]:
     if fraction is not None and len(np.ravel(fraction)) == len(frequencies):
         header.append("axial_fraction [-]")
         columns.append(np.ravel(fraction))
+    ratio = result.extra.get("damping_ratio")
+    if ratio is not None and len(np.ravel(ratio)) == len(frequencies):
+        header.append("damping_ratio [-]")
+        columns.append(np.ravel(ratio))
     write_csv(folder / "modes.csv", header, columns)
     return ["modes.csv"]
 

@@ -159,7 +159,7 @@ def _probes(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
             axes.plot(result.time, values[:, c], label=f"{component} [{probe.unit}]")
         axes.set(
             ylabel=f"{probe.name} [{probe.unit}]",
-            title=f"{probe.name}: {probe.type} at {probe.at.beam}@{probe.at.arc_length:g} m",
+            title=f"{probe.name}: {probe.type} at {probe.where}",
         )
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
@@ -171,9 +171,10 @@ def _energy(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
     if not result.energy:
         return None
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
-    for name in ("kinetic", "axial", "bending", "gravity", "external"):
+    for name in ("kinetic", "axial", "bending", "gravity", "external", "dissipated"):
         values = result.energy.get(name)
-        if values is not None and (name != "kinetic" or result.analysis == "dynamic"):
+        shown = name != "kinetic" or result.analysis == "dynamic"
+        if values is not None and shown and (name != "dissipated" or values.any()):
             top.plot(result.time, values, label=name)
     top.plot(result.time, result.energy["total"], "k--", label="total")
     top.set(ylabel="energy [J]", title=_wrap(f"Energy: {scene.title}"))
@@ -207,9 +208,7 @@ def _load_displacement(plt: Any, folder: Path, scene: Scene, result: Result) -> 
             )
         what = "displacement" if moved else probe.type.replace("_", " ")
         axes.set(xlabel=f"{probe.name} {what} [{probe.unit}]")
-        axes.set_title(
-            f"{probe.name} at {probe.at.beam}@{probe.at.arc_length:g} m", fontsize="medium"
-        )
+        axes.set_title(f"{probe.name} at {probe.where}", fontsize="medium")
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
     grid[0, 0].set_ylabel("load factor [-]")

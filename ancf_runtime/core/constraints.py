@@ -51,6 +51,15 @@ def constraint_rows(
     for j, joint in enumerate(model.joints):
         dofs_a, s_a, sp_a = point_rows(joint.at)
         beam_a = model.beam(joint.at.beam)
+        if joint.type == "slider":
+            # n . (r - r0) = 0 with n the normal of the line: the point moves along it only.
+            dx, dy = joint.direction
+            normal = np.array([-dy, dx]) / math.hypot(dx, dy)
+            target = float(normal @ (q_reference[dofs_a] @ s_a.T))
+            rows.append(
+                ConstraintRow(dict(zip(dofs_a, normal @ s_a, strict=True)), target, joint=j)
+            )
+            continue
         if joint.grounded:
             target = q_reference[dofs_a] @ s_a.T  # reference position of the point
             for i in range(2):
@@ -195,7 +204,7 @@ def right_hand_side(
         if row.rotating is None:
             continue
         joint, component, slope = row.rotating
-        theta, rate, acceleration = model.joints[joint].rotation.angle(t)
+        theta, rate, acceleration = model.joints[joint].rotation.evaluate(t)
         c, s = math.cos(theta), math.sin(theta)
         turned = np.array([c * slope[0] - s * slope[1], s * slope[0] + c * slope[1]])
         perpendicular = np.array([-turned[1], turned[0]])

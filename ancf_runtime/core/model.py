@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..kernels import model_options
+from .damping import Damping
+from .profiles import Profile, Ramp, as_profile
 
 # The element options come from the generated manifest, so the generator stays their one source.
 _OPTIONS = model_options()
@@ -24,8 +26,9 @@ BENDING_MODELS = tuple(_OPTIONS["bending"])
 QUADRATURES = tuple(_OPTIONS["quadrature"])
 N_DOF = 8  # coordinates of an element: [r, r'] at both ends
 MAX_ELEMENTS = 10_000  # per beam: a sanity limit against typos such as elements = 40000000
-JOINT_TYPES = ("pin", "clamp", "revolute", "weld")
-LOAD_TYPES = ("force", "moment")
+JOINT_TYPES = ("pin", "clamp", "revolute", "weld", "slider")
+LOAD_TYPES = ("force", "moment", "follower", "distributed")
+LOAD_FRAMES = ("global", "local")  # of a distributed load's components
 ROTATION_PROFILES = ("constant", "spin-up")
 
 
@@ -96,6 +99,7 @@ class Beam:
     area: float
     second_moment: float
     formulation: Formulation | None = None  # None: the model's formulation
+    damping: Damping | None = None  # Kelvin-Voigt retardation times (core.damping)
 
     def __post_init__(self) -> None:
         where = f"beam {self.name!r}"
@@ -115,6 +119,10 @@ class Beam:
             object.__setattr__(self, key, _positive(getattr(self, key), f"{where}: {key}"))
         if self.length <= 0:
             raise ValueError(f"{where}: start and end coincide (zero length)")
+        if self.damping is not None and not isinstance(self.damping, Damping):
+            raise ValueError(
+                f"{where}: damping is Damping(axial=..., bending=...) (retardation times in s), got {self.damping!r}"
+            )
 
     @property
     def length(self) -> float:
@@ -142,7 +150,7 @@ class Beam:
 
 
 @dataclass(frozen=True)
-class Rotation:
+class Rotation(Profile):
     """Prescribed rotation theta(t) of a clamp (rad), relative to its reference angle.
 
     `constant`: theta = w t. `spin-up` (Kane, Ryan & Banerjee 1987):
@@ -174,16 +182,26 @@ class Rotation:
         acceleration = (w / T) * (1 - math.cos(c * t))
         return theta, rate, acceleration
 
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        return self.angle(t)
+
+    @property
+    def kind(self) -> str:
+        return self.profile
+
 
 @dataclass(frozen=True)
 class Joint:
     """A linear joint. `pin` and `clamp` fix a beam point to the ground; `revolute` and
-    `weld` connect two beam points (position; weld also the slope, at its reference angle)."""
+    `weld` connect two beam points (position; weld also the slope, at its reference angle);
+    `slider` keeps a point on the line through its reference position along `direction`.
+    A clamp's `rotation` (a Rotation, any time profile or a callable of t) turns its slope."""
 
     type: str
     at: Point
     other: Point | None = None
-    rotation: Rotation | None = None
+    rotation: Profile | None = None
+    direction: tuple[float, float] | None = None  # slider only: the line's direction
 
     def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
@@ -202,9 +220,26 @@ class Joint:
             )
         if self.rotation is not None and self.type != "clamp":
             raise ValueError(f"only a clamp can have a prescribed rotation, not a {self.type}")
+        if self.rotation is not None:
+            object.__setattr__(self, "rotation", as_profile(self.rotation))
+        if self.type == "slider":
+            if self.direction is None:
+                raise ValueError("a slider needs a direction [dx, dy] of its line")
+            dx, dy = _vector(self.direction, "slider direction")
+            if math.hypot(dx, dy) == 0:
+                raise ValueError("slider direction must not be zero")
+            object.__setattr__(self, "direction", (dx, dy))
+        elif self.direction is not None:
+            raise ValueError(f"only a slider takes a direction, not a {self.type}")
 
     @property
     def grounded(self) -> bool:
+        """Held by the ground (reactions are reported): pin, clamp and slider."""
+        return self.type in ("pin", "clamp", "slider")
+
+    @property
+    def pivot(self) -> bool:
+        """A fixed point of the ground (pin or clamp), which a rigid rotation can turn about."""
         return self.type in ("pin", "clamp")
 
     @property
@@ -217,33 +252,83 @@ class Joint:
 
 @dataclass(frozen=True)
 class Load:
-    """A point force [Fx, Fy] (N) or a concentrated moment M (N m, counter-clockwise) at a
-    beam point, constant or ramped linearly from zero over `ramp_time` seconds."""
+    """A load on the beams, its value multiplied by a time profile (dynamic runs).
+
+    `force` [Fx, Fy] (N, fixed direction) and `moment` M (N m, counter-clockwise) at a beam
+    point; `follower` [Ft, Fn] (N) at a point, along the unit tangent and normal of the slope
+    there, so it turns with the beam; `distributed` [qx, qy] (frame "global") or [qt, qn]
+    (frame "local": along the tangent and normal, per unit deformed length, like a pressure)
+    in N/m over the whole beam `beam`. `time`: a profile, a callable of t or None (constant);
+    `ramp_time` > 0 is the same as time = Ramp(ramp_time).
+    """
 
     type: str
-    at: Point
+    at: Point | None
     value: tuple[float, float] | float
     ramp_time: float = 0.0
+    time: Profile | None = None
+    beam: str | None = None  # distributed loads: the loaded beam
+    frame: str = "global"  # distributed loads: "global" or "local" components
 
     def __post_init__(self) -> None:
         if self.type not in LOAD_TYPES:
             raise ValueError(f"unknown load type {self.type!r}; allowed: {', '.join(LOAD_TYPES)}")
-        if self.type == "force":
-            object.__setattr__(self, "value", _vector(self.value, f"force at {self.at}: value"))
-        else:
-            if isinstance(self.value, (list, tuple)):
+        where = self.where
+        if self.type == "distributed":
+            if not isinstance(self.beam, str) or not self.beam:
+                raise ValueError("a distributed load needs the name of its beam (beam=...)")
+            if self.at is not None:
+                raise ValueError(f"{where}: loads the whole beam; it takes no point")
+            if self.frame not in LOAD_FRAMES:
                 raise ValueError(
-                    f"moment at {self.at}: value is a number (N m), got {self.value!r}"
+                    f"{where}: unknown frame {self.frame!r}; allowed: {', '.join(LOAD_FRAMES)}"
                 )
-            object.__setattr__(self, "value", _finite(self.value, f"moment at {self.at}: value"))
+        else:
+            if self.beam is not None:
+                raise ValueError(f"{where}: only a distributed load takes a beam")
+            if self.frame != "global":
+                raise ValueError(f"{where}: only a distributed load takes a frame")
+        if self.type == "moment":
+            if isinstance(self.value, (list, tuple)):
+                raise ValueError(f"{where}: value is a number (N m), got {self.value!r}")
+            object.__setattr__(self, "value", _finite(self.value, f"{where}: value"))
+        else:
+            object.__setattr__(self, "value", _vector(self.value, f"{where}: value"))
         if _finite(self.ramp_time, f"load at {self.at}: ramp_time") < 0:
             raise ValueError(f"load at {self.at}: ramp_time must be >= 0, got {self.ramp_time}")
+        if self.time is not None and self.ramp_time > 0:
+            raise ValueError(f"{where}: give ramp_time or a time profile, not both")
+        object.__setattr__(self, "time", as_profile(self.time))
+
+    @property
+    def where(self) -> str:
+        if self.type == "distributed":
+            return f"distributed load on {self.beam}"
+        return f"{self.type} at {self.at}"
+
+    @property
+    def profile(self) -> Profile | None:
+        """The time profile of the value (None: constant)."""
+        if self.time is not None:
+            return self.time
+        return Ramp(self.ramp_time) if self.ramp_time > 0 else None
 
     def factor(self, t: float) -> float:
-        """Ramp factor in [0, 1] at time t (dynamic runs)."""
-        if self.ramp_time <= 0:
+        """Factor of the value at time t (dynamic runs)."""
+        profile = self.profile
+        return 1.0 if profile is None else profile.evaluate(t)[0]
+
+    def static_factor(self) -> float:
+        """Factor of the value in static runs: the profile's settled value (1: constant)."""
+        profile = self.profile
+        if profile is None:
             return 1.0
-        return min(max(t / self.ramp_time, 0.0), 1.0)
+        if profile.settled is None:
+            raise ValueError(
+                f"{self.where}: its {profile.describe()} profile never settles, so a static "
+                "analysis has no value for it; use a profile that settles"
+            )
+        return profile.settled
 
 
 @dataclass
@@ -256,6 +341,9 @@ class Model:
     joints: list[Joint] = field(default_factory=list)
     loads: list[Load] = field(default_factory=list)
     initial_angular_velocity: float = 0.0
+    mass_damping: float = 0.0  # alpha (1/s): the damping force alpha M v
+    bodies: list = field(default_factory=list)  # core.bodies.Body
+    motors: list = field(default_factory=list)  # core.motors.Motor
 
     def add_beam(self, beam: Beam) -> Beam:
         if any(b.name == beam.name for b in self.beams):
@@ -271,9 +359,50 @@ class Model:
         return joint
 
     def add_load(self, load: Load) -> Load:
-        self.check_point(load.at, f"{load.type} load")
+        self.check_load(load)
         self.loads.append(load)
         return load
+
+    def check_load(self, load: Load) -> None:
+        if load.type == "distributed":
+            self.beam(load.beam)
+        else:
+            self.check_point(load.at, f"{load.type} load")
+
+    def add_body(self, body):
+        """A point mass or rigid body (core.bodies.Body) at a beam point."""
+        if any(b.name == body.name for b in self.bodies):
+            raise ValueError(f"duplicate body name {body.name!r}")
+        self.check_point(body.at, f"body {body.name!r}")
+        self.bodies.append(body)
+        return body
+
+    def add_motor(self, motor):
+        """A motor or servo (core.motors.Motor) on beam slopes."""
+        if any(m.name == motor.name for m in self.motors):
+            raise ValueError(f"duplicate motor name {motor.name!r}")
+        for point in motor.points:
+            self.check_point(point, f"motor {motor.name!r}")
+        self.motors.append(motor)
+        return motor
+
+    def motor(self, name: str):
+        for m in self.motors:
+            if m.name == name:
+                return m
+        known = ", ".join(m.name for m in self.motors) or "none"
+        raise ValueError(f"no motor named {name!r} (motors: {known})")
+
+    @property
+    def has_machines(self) -> bool:
+        """True when the model uses damping, bodies, motors, follower or distributed loads."""
+        return bool(
+            self.mass_damping
+            or self.bodies
+            or self.motors
+            or any(b.damping is not None and b.damping.active for b in self.beams)
+            or any(ld.type in ("follower", "distributed") for ld in self.loads)
+        )
 
     def beam(self, name: str) -> Beam:
         for b in self.beams:
@@ -302,7 +431,14 @@ class Model:
                 if point is not None:
                     self.check_point(point, f"{joint.type} joint")
         for load in self.loads:
-            self.check_point(load.at, f"{load.type} load")
+            self.check_load(load)
+        if _finite(self.mass_damping, "mass_damping") < 0:
+            raise ValueError(f"mass_damping must be >= 0 (1/s), got {self.mass_damping}")
+        for body in self.bodies:
+            self.check_point(body.at, f"body {body.name!r}")
+        for motor in self.motors:
+            for point in motor.points:
+                self.check_point(point, f"motor {motor.name!r}")
 
     def formulation_of(self, beam: Beam) -> Formulation:
         return beam.formulation or self.formulation

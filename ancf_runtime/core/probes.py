@@ -22,8 +22,12 @@ PROBE_TYPES = {
     "normal_force": (("N",), "N"),
     "bending_moment": (("M",), "N m"),
     "deflection": (("u1", "u2"), "m"),
+    "motor_angle": (("angle",), "rad"),
+    "motor_torque": (("torque",), "N m"),
 }
-ENERGY_NAMES = ("kinetic", "axial", "bending", "gravity", "external", "total")
+#: Probes of a motor (Probe.motor names it) rather than of a beam point.
+MOTOR_PROBES = ("motor_angle", "motor_torque")
+ENERGY_NAMES = ("kinetic", "axial", "bending", "gravity", "external", "dissipated", "total")
 _SECTION_INDEX = {"axial_strain": 0, "curvature": 1, "normal_force": 2, "bending_moment": 3}
 _MAX_ROWS = 1 << 17  # rows per kernel call when evaluating many samples
 
@@ -34,12 +38,15 @@ class Probe:
 
     `deflection` is the paper's [u1, u2] = A(theta)^T (r(at) - r(frame)) - [s_at - s_frame, 0],
     with theta the slope angle at `frame` (default: the start of the beam of `at`).
+    `motor_angle` and `motor_torque` take the name of a motor instead of a point: its
+    relative angle (rad) and the torque it applies to its point `at` (N m).
     """
 
     name: str
     type: str
-    at: Point
+    at: Point | None
     frame: Point | None = None
+    motor: str | None = None
 
     def __post_init__(self) -> None:
         if self.type not in PROBE_TYPES:
@@ -48,6 +55,19 @@ class Probe:
             )
         if self.frame is not None and self.type != "deflection":
             raise ValueError(f"probe {self.name!r}: only a deflection probe takes a frame")
+        if (self.type in MOTOR_PROBES) != (self.motor is not None):
+            raise ValueError(
+                f"probe {self.name!r}: motor_angle and motor_torque probes, and only they, name a motor"
+            )
+        if (self.at is None) != (self.type in MOTOR_PROBES):
+            raise ValueError(f"probe {self.name!r}: a {self.type} probe needs a point `at`")
+
+    @property
+    def where(self) -> str:
+        """What the probe is taken at, for people: 'arm@0.9 m' or 'motor elbow'."""
+        if self.motor is not None:
+            return f"motor {self.motor}"
+        return f"{self.at.beam}@{self.at.arc_length:g} m"
 
     @property
     def components(self) -> tuple[str, ...]:
@@ -97,9 +117,20 @@ def section_values(system: System, q: np.ndarray, point: Point) -> np.ndarray:
 
 
 def evaluate_probe(
-    system: System, probe: Probe, q: np.ndarray, qd: np.ndarray | None
+    system: System,
+    probe: Probe,
+    q: np.ndarray,
+    qd: np.ndarray | None,
+    time: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Samples of one probe, shaped (n_samples, components)."""
+    """Samples of one probe, shaped (n_samples, components); motor torques need the times."""
+    if probe.type in MOTOR_PROBES:
+        system.model.motor(probe.motor)
+        motors = system.machines.motors
+        if probe.type == "motor_angle":
+            return motors.relative_angle(probe.motor, q)[:, None]
+        times = np.zeros(len(q)) if time is None else np.asarray(time, float)
+        return motors.torque(probe.motor, times, q, qd)[:, None]
     if probe.type == "position":
         return point_states(system, q, probe.at)[:, :2]
     if probe.type == "velocity":
@@ -121,7 +152,8 @@ def evaluate_probe(
 
 
 def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, np.ndarray]:
-    """Kinetic, axial, bending and gravity energy of every sample (J); zero gravity at y = 0."""
+    """Kinetic, axial, bending and gravity energy of every sample (J), bodies included; zero
+    gravity at y = 0."""
     n_samples, ne = len(q), system.n_elements
     result = {name: np.zeros(n_samples) for name in ("kinetic", "axial", "bending", "gravity")}
     gx, gy = system.model.gravity
@@ -159,4 +191,9 @@ def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, 
             rates = np.ascontiguousarray(qd[chunk][:, system.element_dofs].reshape(m * ne, N_DOF))
             system.common.kinetic_energy(rates, length, density, area, scalar)
             result["kinetic"][chunk] = scalar.reshape(m, ne).sum(axis=1)
+    if system.machines is not None and system.machines.bodies is not None:
+        kinetic, gravity = system.machines.body_energies(q, qd)
+        result["gravity"] += gravity
+        if qd is not None:
+            result["kinetic"] += kinetic
     return result

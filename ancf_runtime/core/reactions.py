@@ -40,10 +40,7 @@ def balance(
         ns, system.n_full
     )
     factors = np.array(
-        [
-            np.full(len(system.model.loads), t) if static_factor else system.load_factors(t)
-            for t in time
-        ]
+        [system.static_factors(t) if static_factor else system.load_factors(t) for t in time]
     )
     gravity_factor = time if static_factor else np.ones(ns)
     if system.model.gravity != (0.0, 0.0):

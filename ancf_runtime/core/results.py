@@ -89,6 +89,7 @@ def build_result(
     *,
     probes: tuple[Probe, ...] = (),
     external_work: np.ndarray | None = None,
+    dissipated_work: np.ndarray | None = None,
     with_reactions: bool = True,
     status: str = "ok",
     message: str = "",
@@ -104,10 +105,21 @@ def build_result(
     if energy:
         work = np.zeros(len(time)) if external_work is None else np.asarray(external_work, float)
         energy["external"] = work
-        energy["total"] = (
-            energy["kinetic"] + energy["axial"] + energy["bending"] + energy["gravity"] - work
+        dissipated = (
+            np.zeros(len(time)) if dissipated_work is None else np.asarray(dissipated_work, float)
         )
-    probe_values = {p.name: evaluate_probe(system, p, q, qd) for p in probes} if len(time) else {}
+        energy["dissipated"] = dissipated
+        energy["total"] = (
+            energy["kinetic"]
+            + energy["axial"]
+            + energy["bending"]
+            + energy["gravity"]
+            - work
+            + dissipated
+        )
+    probe_values = (
+        {p.name: evaluate_probe(system, p, q, qd, time) for p in probes} if len(time) else {}
+    )
     reactions = {}
     if analysis in ("static", "dynamic") and with_reactions:
         reactions = ground_reactions(system, time, q, analysis == "dynamic", analysis == "static")

@@ -47,6 +47,11 @@ class System:
         self._layout_coordinates()
         self._load_groups(backend)
         self._eliminate_constraints()
+        self.machines = None  # damping, bodies, motors, follower and distributed loads
+        if model.has_machines:
+            from .machines import Machines
+
+            self.machines = Machines(self, backend)
         self._build_layout()
         self._prepare_loads()
 
@@ -153,46 +158,56 @@ class System:
 
     # ------------------------------------------------------------------ matrices
     def _build_layout(self) -> None:
-        """Assembly map from element (and moment-load) blocks to reduced matrix storage."""
+        """Assembly map from element (and moment-load) blocks, and the 16 x 16 blocks of
+        machines between two elements, to reduced matrix storage."""
         self.moment_loads = [ld for ld in self.model.loads if ld.type == "moment"]
         self._moment_locations = [self.locate(ld.at) for ld in self.moment_loads]
         block_dofs = [self.element_dofs] + [
             self.element_dofs[[loc.element]] for loc in self._moment_locations
         ]
         self.block_dofs = np.concatenate(block_dofs) if len(block_dofs) > 1 else self.element_dofs
-        n_blocks = len(self.block_dofs)
-        if self.selection:
-            cols = np.where(
-                self.reduced_index[self.block_dofs] >= 0,
-                self.reduced_index[self.block_dofs],
-                self.n,
-            )
-            self._transform = None
-        else:
-            d = self.D.tocsr()
-            width = max(len(np.unique(d[dofs].indices)) for dofs in self.block_dofs)
-            cols = np.full((n_blocks, width), self.n, dtype=np.intp)
-            transform = np.zeros((n_blocks, N_DOF, width))
-            for b, dofs in enumerate(self.block_dofs):
-                sub = d[dofs]
-                unique = np.unique(sub.indices)
-                cols[b, : len(unique)] = unique
-                dense = sub[:, unique].toarray()
-                transform[b, :, : len(unique)] = dense
-            self._transform = transform
+        self.pair_dofs = None if self.machines is None else self.machines.pair_dofs
+        cols, self._transform = self._block_columns(self.block_dofs)
         self.block_cols = cols
-        m = cols.shape[1]
-        rows_idx = np.repeat(cols, m, axis=1).reshape(n_blocks, m, m)
-        cols_idx = np.tile(cols, (1, m)).reshape(n_blocks, m, m)
-        self.layout = MatrixLayout(self.n, rows_idx.ravel(), cols_idx.ravel())
+        rows_idx, cols_idx = self._block_entries(cols)
+        self._pair_transform = None
+        if self.pair_dofs is not None:
+            pair_cols, self._pair_transform = self._block_columns(self.pair_dofs)
+            pair_rows, pair_cols = self._block_entries(pair_cols)
+            rows_idx, cols_idx = np.r_[rows_idx, pair_rows], np.r_[cols_idx, pair_cols]
+        self.layout = MatrixLayout(self.n, rows_idx, cols_idx)
         mass = np.zeros((self.n_elements, N_DOF, N_DOF))
         self.common.mass_matrix(self.length, self.density, self.area, mass)
         self.element_mass = mass
-        self.mass_storage = self.layout.assemble(self._reduce_blocks(self._pad_blocks(mass)))
+        self.mass_storage = self.assemble_matrix(mass)
         self.mass = self.layout.to_sparse(self.mass_storage).tocsr()  # reduced M (sparse)
         r = np.repeat(self.element_dofs, N_DOF, axis=1).ravel()
         c = np.tile(self.element_dofs, (1, N_DOF)).ravel()
         self.full_mass = sps.csr_matrix((mass.ravel(), (r, c)), shape=(self.n_full, self.n_full))
+
+    def _block_columns(self, dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Reduced columns of every block of full dofs (n marks a dropped one) and, when D is
+        not a selection, the dense transform of each block's rows of D."""
+        if self.selection:
+            cols = np.where(self.reduced_index[dofs] >= 0, self.reduced_index[dofs], self.n)
+            return cols, None
+        d = self.D.tocsr()
+        width = max(len(np.unique(d[block].indices)) for block in dofs)
+        cols = np.full((len(dofs), width), self.n, dtype=np.intp)
+        transform = np.zeros((len(dofs), dofs.shape[1], width))
+        for b, block in enumerate(dofs):
+            sub = d[block]
+            unique = np.unique(sub.indices)
+            cols[b, : len(unique)] = unique
+            transform[b, :, : len(unique)] = sub[:, unique].toarray()
+        return cols, transform
+
+    @staticmethod
+    def _block_entries(cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n_blocks, m = cols.shape
+        rows_idx = np.repeat(cols, m, axis=1).reshape(n_blocks, m, m)
+        cols_idx = np.tile(cols, (1, m)).reshape(n_blocks, m, m)
+        return rows_idx.ravel(), cols_idx.ravel()
 
     def _pad_blocks(
         self, element_blocks: np.ndarray, moment_blocks: np.ndarray | None = None
@@ -203,20 +218,30 @@ class System:
         extra = moment_blocks if moment_blocks is not None else np.zeros((n_extra, N_DOF, N_DOF))
         return np.concatenate([element_blocks, extra])
 
-    def _reduce_blocks(self, blocks: np.ndarray) -> np.ndarray:
-        if self._transform is None:
+    @staticmethod
+    def _reduce(blocks: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
+        if transform is None:
             return blocks
-        return np.einsum(
-            "bia,bij,bjc->bac", self._transform, blocks, self._transform, optimize=True
-        )
+        return np.einsum("bia,bij,bjc->bac", transform, blocks, transform, optimize=True)
+
+    def _reduce_blocks(self, blocks: np.ndarray) -> np.ndarray:
+        return self._reduce(blocks, self._transform)
 
     def assemble_matrix(
-        self, element_blocks: np.ndarray, moment_blocks: np.ndarray | None = None
+        self,
+        element_blocks: np.ndarray,
+        moment_blocks: np.ndarray | None = None,
+        pair_blocks: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Reduced storage of D^T (sum of blocks) D."""
-        return self.layout.assemble(
-            self._reduce_blocks(self._pad_blocks(element_blocks, moment_blocks))
-        )
+        """Reduced storage of D^T (sum of blocks) D; pair_blocks: the 16 x 16 blocks of
+        machines between two elements (zero when None)."""
+        values = self._reduce_blocks(self._pad_blocks(element_blocks, moment_blocks))
+        if self.pair_dofs is not None:
+            if pair_blocks is None:
+                pair_blocks = np.zeros((len(self.pair_dofs), 2 * N_DOF, 2 * N_DOF))
+            pairs = self._reduce(pair_blocks, self._pair_transform)
+            values = np.concatenate([values.ravel(), pairs.ravel()])
+        return self.layout.assemble(values)
 
     def scatter(self, element_vectors: np.ndarray, dofs: np.ndarray | None = None) -> np.ndarray:
         """Sum of element vectors into a full-coordinate vector."""
@@ -328,18 +353,31 @@ class System:
         if load_factor is None:
             factors, gravity_factor = self.load_factors(t), 1.0
         else:
-            factors, gravity_factor = np.full(len(self.model.loads), load_factor), load_factor
+            factors, gravity_factor = self.static_factors(load_factor), load_factor
         forces, jacobians = self.elastic_forces(q, jacobian)
         applied, moment_jacobians = self.applied_force(q, factors, jacobian, gravity_factor)
         full = self.scatter(forces) - applied
+        pairs = None
+        if self.machines is not None:
+            extra, blocks, pairs = self.machines.configuration(
+                q, t, load_factor, factors, gravity_factor, jacobian
+            )
+            full = full + extra
+            if jacobian:
+                jacobians = jacobians + blocks
         if self.time_dependent:
             full = full + self.full_mass @ (self.P @ self.constraint_rhs(t)[2])
         storage = None
         if jacobian:
             storage = self.assemble_matrix(
-                jacobians, None if moment_jacobians is None else -moment_jacobians
+                jacobians, None if moment_jacobians is None else -moment_jacobians, pairs
             )
         return self.reduce(full), storage
+
+    def static_factors(self, load_factor: float) -> np.ndarray:
+        """Factor of every load in a static run: the load factor times the settled value of
+        the load's time profile (1 for a constant or ramped load)."""
+        return load_factor * np.array([ld.static_factor() for ld in self.model.loads])
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -348,7 +386,7 @@ class System:
         omega = self.model.initial_angular_velocity
         vbar = np.zeros(self.n)
         if omega != 0.0:
-            grounded = [j for j in self.model.joints if j.grounded]
+            grounded = [j for j in self.model.joints if j.pivot]
             if not grounded:
                 raise ValueError("initial angular_velocity needs a pin or clamp to rotate about")
             location = self.locate(grounded[0].at)

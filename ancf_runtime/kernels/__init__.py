@@ -7,12 +7,13 @@ from .manifest import (
     ABI_VERSION,
     BACKENDS,
     common_module,
+    machines_module,
     manifest,
     model_options,
     stepper_file,
     variant_module_name,
 )
-from .modules import Kernel, KernelModule, load_common, load_module, load_variant
+from .modules import Kernel, KernelModule, load_common, load_machines, load_module, load_variant
 from .on_demand import KernelUnavailable
 
 __all__ = [
@@ -23,8 +24,10 @@ __all__ = [
     "KernelUnavailable",
     "common_module",
     "load_common",
+    "load_machines",
     "load_module",
     "load_variant",
+    "machines_module",
     "manifest",
     "model_options",
     "stepper_file",

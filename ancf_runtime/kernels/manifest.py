@@ -46,6 +46,11 @@ def common_module() -> str:
     return manifest()["common_module"]
 
 
+def machines_module() -> str:
+    """The module of follower and distributed loads, rigid bodies and servos."""
+    return manifest()["machines_module"]
+
+
 def stepper_file(module_name: str) -> str:
     """The generated C stepper file of a kernel module."""
     return manifest()["stepper_pattern"].format(module=module_name)

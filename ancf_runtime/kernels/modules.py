@@ -19,7 +19,14 @@ from typing import Any
 import numpy as np
 
 from . import compiler
-from .manifest import ABI_VERSION, BACKENDS, common_module, manifest, variant_module_name
+from .manifest import (
+    ABI_VERSION,
+    BACKENDS,
+    common_module,
+    machines_module,
+    manifest,
+    variant_module_name,
+)
 from .on_demand import KernelUnavailable, generate_on_demand
 from .paths import generated_dir
 
@@ -150,6 +157,11 @@ def load_module(name: str, backend: str = "auto") -> KernelModule:
 def load_common(backend: str = "auto") -> KernelModule:
     """Mass, gravity, load and kinematics kernels (formulation independent)."""
     return _load(common_module(), generated_dir(), backend)
+
+
+def load_machines(backend: str = "auto") -> KernelModule:
+    """Follower and distributed loads, rigid bodies and servos (loaded only by models with them)."""
+    return _load(machines_module(), generated_dir(), backend)
 
 
 def load_variant(

@@ -83,6 +83,13 @@ def run_modes(
     solution = solve_modes(system, modes=options.modes)
     q_reference = system.expand(system.initial_state()[0])[None, :]
     stats = SolverStats(steps=1, factorizations=1, wall_time=time.perf_counter() - start)
+    extra = {
+        "frequencies_hz": solution.frequencies_hz,
+        "mode_shapes": solution.shapes,
+        "axial_fraction": solution.axial_fraction,
+    }
+    if solution.damping_ratios is not None:
+        extra["damping_ratio"] = solution.damping_ratios
     return build_result(
         "modes",
         system,
@@ -92,9 +99,5 @@ def run_modes(
         stats,
         probes=probes,
         method="eigh",
-        extra={
-            "frequencies_hz": solution.frequencies_hz,
-            "mode_shapes": solution.shapes,
-            "axial_fraction": solution.axial_fraction,
-        },
+        extra=extra,
     )

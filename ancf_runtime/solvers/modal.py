@@ -38,6 +38,9 @@ class ModalSolution:
     axial_fraction: np.ndarray  # (modes,) share of kinetic energy along the beam axis, in [0, 1]
     qbar: np.ndarray  # the configuration linearized about
     load_factor: float
+    #: with damping: phi^T C phi / (2 omega) of each mass-normalized mode (the modal damping
+    #: ratio; exact for damping that the modes diagonalize, e.g. tau_b omega / 2 in bending)
+    damping_ratios: np.ndarray | None = None
 
     def bending(self, threshold: float = 0.5) -> np.ndarray:
         """Indices of the modes that move mostly across the beam axis (bending and rigid rotation)."""
@@ -143,6 +146,11 @@ def solve_modes(
     stiffness = system.layout.to_sparse(storage)
     stiffness = ((stiffness + stiffness.T) / 2.0).tocsc()
     mass = system.mass.tocsc()
+    machines = system.machines
+    q_full = system.expand(qbar, 0.0)
+    if machines is not None and machines.bodies is not None:  # the bodies' inertia at qbar
+        bodies = system.assemble_matrix(machines.mass_blocks(q_full))
+        mass = (mass + system.layout.to_sparse(bodies)).tocsc()
     scale = _stiffness_scale(stiffness, mass)
     if system.n <= DENSE_LIMIT or modes >= system.n - 1:  # ARPACK needs modes < n - 1
         values, vectors = _dense_modes(stiffness.toarray(), mass.toarray(), modes)
@@ -152,7 +160,15 @@ def solve_modes(
     vectors = _normalize(vectors, mass)
     omega = np.sign(values) * np.sqrt(np.abs(values))
     shapes = (system.D @ vectors).T.copy()
-    fraction = axial_fraction(system, system.expand(qbar, 0.0), shapes)
+    fraction = axial_fraction(system, q_full, shapes)
+    ratios = None
+    if machines is not None and machines.dissipative:
+        _, blocks, pairs = machines.dynamic(
+            q_full, np.zeros(system.n_full), None, 0.0, (0.0, 1.0, 0.0)
+        )
+        damping = system.layout.to_sparse(system.assemble_matrix(blocks, None, pairs))
+        projected = np.einsum("im,im->m", vectors, damping @ vectors)
+        ratios = np.where(omega > 0, projected / (2.0 * np.where(omega > 0, omega, 1.0)), np.nan)
     return ModalSolution(
         omega / (2 * np.pi),
         omega,
@@ -162,4 +178,5 @@ def solve_modes(
         fraction,
         qbar,
         float(load_factor),
+        ratios,
     )

@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ...core.model import Beam, Formulation, Joint, Load, Model, Point, Rotation
-from ...core.probes import Probe
+from ...core.model import LOAD_FRAMES, Beam, Formulation, Joint, Load, Model, Point, Rotation
+from ...core.probes import MOTOR_PROBES, Probe
+from ...core.profiles import Profile
 from .errors import SceneError
+from .machines import read_damping, read_masses, read_motors
+from .profiles import profile_from_table, read_profile
 from .schema import (
     AXIAL_MODELS,
     BEAM_FORMULATIONS,
@@ -61,6 +64,7 @@ def _beam(table: Table, seen: set[str]) -> Beam:
         "youngs_modulus": table.number("youngs_modulus", positive=True, unit="Pa"),
         "area": table.number("area", positive=True, unit="m^2"),
         "second_moment": table.number("second_moment", positive=True, unit="m^4"),
+        "damping": read_damping(table),
     }
     try:
         return Beam(name, start, end, **values)
@@ -112,7 +116,14 @@ def _reference_position(model: Model, point: Point) -> tuple[float, float]:
     return (beam.start[0] + point.arc_length * d[0], beam.start[1] + point.arc_length * d[1])
 
 
-def _rotation(table: Table) -> Rotation:
+def _rotation(table: Table) -> Profile:
+    """A clamp's rotation: the angle profile (rad), or the rate form with angular_velocity."""
+    if not table.has("angular_velocity"):
+        if table.has("ramp_time"):
+            raise table.error(
+                "ramp_time", "ramp_time belongs to the angular_velocity form; use duration"
+            )
+        return profile_from_table(table)
     profile = table.choice("profile", ROTATION_PROFILES, what="rotation profile")
     omega = table.number("angular_velocity", unit="rad/s")
     if profile == "spin-up":
@@ -124,6 +135,13 @@ def _rotation(table: Table) -> Rotation:
 
 def _joint(table: Table, model: Model) -> Joint:
     kind = table.choice("type", JOINT_TYPES, what="joint type")
+    direction = None
+    if kind == "slider":
+        direction = table.vector("direction")
+        if direction == (0.0, 0.0):
+            raise table.error("direction", "the direction of a slider's line must not be zero")
+    elif table.has("direction"):
+        raise table.error("direction", f"only a slider takes a direction, not a {kind}")
     if kind in ("revolute", "weld"):
         if table.has("at"):
             raise table.error(
@@ -159,21 +177,37 @@ def _joint(table: Table, model: Model) -> Joint:
             )
         rotation = _rotation(table.table("rotation", "joints.rotation"))
     try:
-        return Joint(kind, a, other, rotation)
+        return Joint(kind, a, other, rotation, direction)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 
 
 def _load(table: Table, model: Model) -> Load:
     kind = table.choice("type", LOAD_TYPES, what="load type")
-    at = parse_point(table.raw("at"), model, table.file, table.key("at"))
-    if kind == "force":
-        value: Any = table.vector("value", unit="N")
+    beam, frame, at = None, "global", None
+    if kind == "distributed":
+        if table.has("at"):
+            raise table.error("at", 'a distributed load covers a whole beam: use beam = "<name>"')
+        names = [b.name for b in model.beams]
+        beam = table.choice("beam", tuple(names), what="beam")
+        frame = table.choice("frame", LOAD_FRAMES, "global", "frame")
+        value: Any = table.vector("value", unit="N/m")
     else:
-        value = table.number("value", unit="N m")
+        for key in ("beam", "frame"):
+            if table.has(key):
+                raise table.error(key, f"only a distributed load takes {key}, not a {kind}")
+        at = parse_point(table.raw("at"), model, table.file, table.key("at"))
+        value = (
+            table.number("value", unit="N m")
+            if kind == "moment"
+            else table.vector("value", unit="N")
+        )
     ramp = table.number("ramp_time", 0.0, minimum=0.0, unit="s")
+    time = read_profile(table, "time")
+    if time is not None and ramp > 0:
+        raise table.error("time", "give ramp_time or a time profile, not both")
     try:
-        return Load(kind, at, value, ramp)
+        return Load(kind, at, value, ramp, time, beam, frame)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 
@@ -189,6 +223,7 @@ def read_model(root: Table) -> Model:
     except ValueError as error:
         raise SceneError(root.file, "model", str(error)) from None
     model = Model(formulation=formulation, gravity=section.vector("gravity", [0.0, 0.0], "m/s^2"))
+    model.mass_damping = section.number("mass_damping", 0.0, minimum=0.0, unit="1/s")
     names: set[str] = set()
     for table in root.tables("beams", "beams", required=True):
         model.add_beam(_beam(table, names))
@@ -196,9 +231,11 @@ def read_model(root: Table) -> Model:
         model.add_joint(_joint(table, model))
     for table in root.tables("loads", "loads"):
         model.add_load(_load(table, model))
+    read_masses(root, model, set(), parse_point, read_name)
+    read_motors(root, model, set(), parse_point, read_name)
     initial = root.table("initial", "initial")
     model.initial_angular_velocity = initial.number("angular_velocity", 0.0, unit="rad/s")
-    if model.initial_angular_velocity != 0.0 and not any(j.grounded for j in model.joints):
+    if model.initial_angular_velocity != 0.0 and not any(j.pivot for j in model.joints):
         raise initial.error(
             "angular_velocity", "a rigid initial rotation needs a pin or clamp to rotate about"
         )
@@ -210,14 +247,25 @@ def read_probe(table: Table, model: Model, seen: set[str], analysis: str) -> Pro
     kind = table.choice("type", PROBE_TYPES, what="probe type")
     if kind == "velocity" and analysis != "dynamic":
         raise table.error("type", f'a velocity probe needs analysis = "dynamic", not {analysis!r}')
-    at = parse_point(table.raw("at"), model, table.file, table.key("at"))
+    motor = None
+    if kind in MOTOR_PROBES:
+        if table.has("at"):
+            raise table.error("at", f'a {kind} probe names its motor: motor = "<name>"')
+        names = tuple(m.name for m in model.motors)
+        if not names:
+            raise table.error("type", f"a {kind} probe needs a motor; the scene has no [[motors]]")
+        motor, at = table.choice("motor", names, what="motor"), None
+    else:
+        if table.has("motor"):
+            raise table.error("motor", "only motor_angle and motor_torque probes take a motor")
+        at = parse_point(table.raw("at"), model, table.file, table.key("at"))
     frame = None
     if table.has("frame"):
         if kind != "deflection":
             raise table.error("frame", f"only a deflection probe takes a frame, not a {kind} probe")
         frame = parse_point(table.raw("frame"), model, table.file, table.key("frame"))
     try:
-        return Probe(name, kind, at, frame)
+        return Probe(name, kind, at, frame, motor)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 

@@ -40,6 +40,21 @@ __all__ = [
     "scene_fields",
 ]
 
+#: The keys of a time profile's inline table (app.scene.profiles checks them per profile).
+PROFILE_TABLE_KEYS = (
+    "profile",
+    "value",
+    "duration",
+    "rate",
+    "amplitude",
+    "frequency",
+    "phase",
+    "mean",
+    "size",
+    "start",
+    "points",
+    "file",
+)
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
 BEAM_FORMULATIONS = ("ancf", "floating-frame")
 PROBE_TYPES = tuple(probes.PROBE_TYPES)
@@ -68,8 +83,10 @@ KEYS: dict[str, tuple[str, ...]] = {
         "solver",
         "output",
         "probes",
+        "masses",
+        "motors",
     ),
-    "model": ("axial", "bending", "quadrature", "gravity"),
+    "model": ("axial", "bending", "quadrature", "gravity", "mass_damping"),
     "beams": (
         "name",
         "start",
@@ -82,12 +99,17 @@ KEYS: dict[str, tuple[str, ...]] = {
         "formulation",
         "modes",
         "stiffening",
+        "damping",
     ),
-    "joints": ("type", "at", "between", "rotation"),
-    "joints.rotation": ("profile", "angular_velocity", "ramp_time"),
-    "loads": ("type", "at", "value", "ramp_time"),
+    "beams.damping": ("axial", "bending"),
+    "joints": ("type", "at", "between", "rotation", "direction"),
+    "joints.rotation": ("angular_velocity", "ramp_time", *PROFILE_TABLE_KEYS),
+    "loads": ("type", "at", "value", "ramp_time", "time", "beam", "frame"),
+    "profile": PROFILE_TABLE_KEYS,
+    "masses": ("name", "at", "mass", "inertia", "offset"),
+    "motors": ("name", "at", "between", "torque", "angle", "stiffness", "damping"),
     "initial": ("angular_velocity",),
     "solver": SOLVER_KEYS,
     "output": ("every", "plots", "animate", "snapshots", "frames"),
-    "probes": ("name", "type", "at", "frame"),
+    "probes": ("name", "type", "at", "frame", "motor"),
 }

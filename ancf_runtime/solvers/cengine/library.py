@@ -134,6 +134,11 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         return None, "a prescribed rotation makes the constraints time-dependent"
     if system.moment_loads:
         return None, "moment loads are not in the C stepper"
+    if system.machines is not None:
+        return (
+            None,
+            "damping, bodies, motors and follower or distributed loads are not in the C stepper",
+        )
     full_map = _coordinate_map(system)
     if full_map is None:
         return None, (

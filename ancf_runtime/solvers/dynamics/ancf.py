@@ -11,7 +11,7 @@ from ...core.results import Result, SolverStats, build_result
 from ...core.system import System
 from ..settings import DynamicOptions
 from .driver import Trajectory, integrate
-from .problem import AncfProblem
+from .machines import ancf_problem
 
 
 def full_states(
@@ -54,6 +54,7 @@ def trajectory_result(
         stats,
         probes=probes,
         external_work=np.array(trajectory.work),
+        dissipated_work=np.array(trajectory.dissipated) if trajectory.dissipated else None,
         status=trajectory.status,
         message=trajectory.message,
         method=options.integrator,
@@ -70,7 +71,7 @@ def run_python(
 ) -> Result:
     """Integrate an ANCF system in the Python loop."""
     stats = SolverStats()
-    trajectory = integrate(AncfProblem(system), options, stats, progress)
+    trajectory = integrate(ancf_problem(system), options, stats, progress)
     return trajectory_result(
         system, options, trajectory, stats, probes, engine_extra or {"engine": "python"}
     )

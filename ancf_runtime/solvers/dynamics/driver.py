@@ -39,15 +39,19 @@ class Trajectory:
     q: list[np.ndarray] = field(default_factory=list)
     v: list[np.ndarray] = field(default_factory=list)
     work: list[float] = field(default_factory=list)
+    dissipated: list[float] = field(default_factory=list)
     status: str = "ok"
     message: str = ""
     note: str = ""
 
-    def store(self, t: float, q: np.ndarray, v: np.ndarray, work: float) -> None:
+    def store(
+        self, t: float, q: np.ndarray, v: np.ndarray, work: float, dissipated: float = 0.0
+    ) -> None:
         self.times.append(t)
         self.q.append(q.copy())
         self.v.append(v.copy())
         self.work.append(work)
+        self.dissipated.append(dissipated)
 
 
 def integrate(
@@ -67,7 +71,9 @@ def integrate(
     stepper.initialize(t, q0, v0)
     fixed = control.is_fixed(options.adaptive, stepper.controls_step, stepper.estimates_error)
     monitor = DivergenceMonitor(problem, q0, v0, t, math.inf if fixed else options.error_tolerance)
-    work = 0.0
+    work = dissipated = 0.0
+    # damped models: the work of the damping forces, so that the energy balance closes
+    dissipation = getattr(problem, "dissipated_work", None)
     out.store(t, stepper.q, stepper.v, work)
 
     def failure_message(*args) -> str:
@@ -125,7 +131,13 @@ def integrate(
             else:
                 q1, v1 = stepper.candidate_state()
                 step_work = problem.applied_work(stepper.q, t, q1, t + h_try)
-                bad = monitor.check(q1, v1, t + h_try, work + step_work)
+                step_dissipated = 0.0
+                if dissipation is not None:
+                    step_dissipated = dissipation(
+                        stepper.q, stepper.v, q1, v1, t, t + h_try, stepper.work_rule
+                    )
+                net = work + step_work - dissipated - step_dissipated
+                bad = monitor.check(q1, v1, t + h_try, net)
                 if bad:
                     if fixed or getattr(stepper, "final_on_check", False):
                         out.status = "failed"
@@ -152,10 +164,11 @@ def integrate(
             stepper.accept()
             monitor.accept()
             work += step_work
+            dissipated += step_dissipated
             t = target if t + h_try >= target * (1 - 1e-15) else t + h_try
             stats.steps += 1
             if t >= target:
-                out.store(t, stepper.q, stepper.v, work)
+                out.store(t, stepper.q, stepper.v, work, dissipated)
                 sample += 1
             if outcome.h_next is not None:
                 h = min(outcome.h_next, options.time_step)

@@ -111,6 +111,7 @@ class EnergyConserving(Stepper):
     name = "energy-conserving"
     uses_jacobian = True
     estimates_error = True
+    work_rule = "midpoint"
     #: Newton runs 100x tighter than `tolerance`: the discrete energy balance holds only up to
     #: the residual left by Newton (measured: 1e-7 of T at 1e-8, 3e-12 at 1e-10, whirling beam).
     tightening = 1e-2

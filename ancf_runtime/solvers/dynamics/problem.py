@@ -24,6 +24,7 @@ from typing import Protocol
 import numpy as np
 
 from ...core.linalg import Factorization, MatrixLayout
+from ...core.machines import load_energy_scale
 from ...core.model import N_DOF
 from ...core.probes import energies
 from ...core.results import SolverStats
@@ -136,10 +137,7 @@ class AncfProblem:
         system = self.system
         length = max(beam.length for beam in system.model.beams)
         mass = float(np.sum(system.density * system.area * system.length))
-        loads = sum(
-            float(np.hypot(*ld.value)) * length if ld.type == "force" else abs(ld.value)
-            for ld in system.model.loads
-        )
+        loads = sum(load_energy_scale(ld, system.model, length) for ld in system.model.loads)
         q0, v0 = self.initial_state()
         _, v_full = self.full(q0, v0, 0.0)
         kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))

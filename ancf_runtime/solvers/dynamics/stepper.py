@@ -53,6 +53,9 @@ class Stepper:
     estimates_error = False  # True: with options.adaptive, attempts carry a local error estimate
     order = 2  # local error O(h^(order + 1)): the controller's exponent
     tightening = 1.0  # steppers that need a stricter Newton test than `tolerance` lower this
+    #: How a step's work of the damping forces is summed: "trapezoidal" over the end states,
+    #: or "midpoint" (the energy-conserving scheme, whose step equations hold at the midpoint).
+    work_rule = "trapezoidal"
 
     def __init__(
         self, problem: DynamicProblem, options: DynamicOptions, stats: SolverStats

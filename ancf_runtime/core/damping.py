@@ -1,0 +1,93 @@
+"""Material damping: Kelvin-Voigt retardation times of a beam, and its damping forces.
+
+The axial and bending stresses get a term proportional to the strain rate and the curvature
+rate: N = EA (eps + tau_a d eps/dt), M = EI (kappa + tau_b d kappa/dt). A bending mode of
+angular frequency omega then has the damping ratio tau_b omega / 2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Retardation times (s) of the axial and the bending stress; zero: no damping."""
+
+    axial: float = 0.0
+    bending: float = 0.0
+
+    def __post_init__(self) -> None:
+        for key in ("axial", "bending"):
+            value = float(getattr(self, key))
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"damping {key} must be a finite time >= 0 (s), got {value}")
+            object.__setattr__(self, key, value)
+
+    @property
+    def active(self) -> bool:
+        return self.axial > 0 or self.bending > 0
+
+
+class MaterialDamping:
+    """The Kelvin-Voigt damping forces of the damped beams, through each formulation's
+    generated damping_force kernel, and mass-proportional damping alpha M v of the beams."""
+
+    def __init__(self, system: Any) -> None:
+        self.system = system
+        model = system.model
+        times = np.zeros((system.n_elements, 2))
+        for b, beam in enumerate(model.beams):
+            if beam.damping is not None:
+                times[system.element_beam == b] = (beam.damping.axial, beam.damping.bending)
+        self.axial_time = np.ascontiguousarray(times[:, 0])
+        self.bending_time = np.ascontiguousarray(times[:, 1])
+        damped = np.flatnonzero(times.any(axis=1))
+        self.groups = [(group, np.intersect1d(group.elements, damped)) for group in system.groups]
+        self.groups = [(g, k) for g, k in self.groups if len(k)]
+        self.mass_damping = float(model.mass_damping)
+
+    @property
+    def active(self) -> bool:
+        return bool(self.groups) or self.mass_damping > 0
+
+    def forces(
+        self, q: np.ndarray, v: np.ndarray, coefficients: tuple[float, float] | None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Full damping force at full (q, v) and, with coefficients (c_v, c_q), the element
+        blocks c_v dF/dv + c_q dF/dq."""
+        system = self.system
+        total = self.mass_damping * (system.full_mass @ v) if self.mass_damping else 0.0
+        total = np.zeros(system.n_full) + total
+        blocks = None
+        if coefficients is not None:
+            c_v, c_q = coefficients
+            blocks = (c_v * self.mass_damping) * system.element_mass
+        for group, k in self.groups:
+            dofs = system.element_dofs[k]
+            e, ed = np.ascontiguousarray(q[dofs]), np.ascontiguousarray(v[dofs])
+            force = np.empty((len(k), 8))
+            damping = stiffness = None
+            if coefficients is not None:
+                damping, stiffness = np.empty((len(k), 8, 8)), np.empty((len(k), 8, 8))
+            group.module.damping_force(
+                e,
+                ed,
+                system.length[k],
+                system.youngs_modulus[k],
+                system.area[k],
+                system.second_moment[k],
+                self.axial_time[k],
+                self.bending_time[k],
+                force,
+                damping,
+                stiffness,
+            )
+            total += system.scatter(force, dofs)
+            if coefficients is not None:
+                blocks[k] += c_v * damping + c_q * stiffness
+        return total, blocks
