@@ -107,9 +107,9 @@ def library(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
     assert result.returncode == 0, result.stderr
     lib = ctypes.CDLL(str(target))
     lib.spring_layout.restype = ctypes.c_char_p
-    lib.spring_create.argtypes = [ctypes.c_void_p] * 15 + [ctypes.POINTER(ctypes.c_void_p)]
+    lib.spring_create.argtypes = [ctypes.c_void_p] * 17 + [ctypes.POINTER(ctypes.c_void_p)]
     lib.spring_run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]
-    lib.spring_run.argtypes += [ctypes.c_void_p] * 6
+    lib.spring_run.argtypes += [ctypes.c_void_p] * 7
     lib.spring_destroy.argtypes = [ctypes.c_void_p]
     lib.spring_destroy.restype = None
     return lib
@@ -142,7 +142,8 @@ def run(
     spread = element_map.max(axis=1) - np.where(element_map >= 0, element_map, n).min(axis=1)
     names = layout(lib)
     am, af = (2 * rho_inf - 1) / (rho_inf + 1), rho_inf / (rho_inf + 1)
-    config = {
+    config = dict.fromkeys(names["config"], 0)  # no machines
+    config |= {
         "n": n,
         "elements": elements,
         "kl": int(spread.max()),
@@ -158,6 +159,7 @@ def run(
         "order": 2,
         "regrow_after": 4,
         "even_split": 4,
+        "profile_values": 1,
     }
     params = dict.fromkeys(names["params"], 0.0)
     params.update(
@@ -192,20 +194,26 @@ def run(
         ones,  # second_moment (unused)
         np.ascontiguousarray(np.tile(np.eye(8) * MASS / 2, (elements, 1, 1))),  # lumped mass
         np.zeros((1, n)),  # no gravity, no point forces
-        np.zeros(1),
+        np.zeros(1),  # profiles: none
         np.ascontiguousarray(x0, dtype=float),
         np.zeros(n),
         np.zeros(n),
         np.ones(n),  # error_scale
+        np.zeros(len(names["kernels"]), dtype=np.int64),  # no machine kernels
+        np.zeros(1),  # machine_data
     ]
     handle = ctypes.c_void_p()
     assert lib.spring_create(*(a.ctypes.data for a in arrays), ctypes.byref(handle)) == 0
     filled = np.zeros(1, dtype=np.int64)
-    t, work = np.empty(steps), np.empty(steps)
+    t, work, dissipated = np.empty(steps), np.empty(steps), np.empty(steps)
     q, v = np.empty((steps, n)), np.empty((steps, n))
     stats = np.zeros(len(names["stats"]))
     status = lib.spring_run(
-        handle, math.inf, steps, steps, *(a.ctypes.data for a in (filled, t, q, v, work, stats))
+        handle,
+        math.inf,
+        steps,
+        steps,
+        *(a.ctypes.data for a in (filled, t, q, v, work, dissipated, stats)),
     )
     lib.spring_destroy(handle)
     assert names["status"][status] == "ok" and filled[0] == steps
@@ -233,7 +241,10 @@ def test_the_core_does_not_compile_without_the_stepper_abi(tmp_path: Path) -> No
 
 def test_the_layout_comes_from_the_x_macros(library: ctypes.CDLL) -> None:
     names = layout(library)
-    assert list(names) == ["config", "params", "stats", "integrators", "reasons", "status"]
+    assert list(names) == [
+        *("config", "params", "stats", "integrators", "reasons", "status"),
+        *("kernels", "follower", "line", "body", "profile", "profile_kinds"),
+    ]
     assert names["integrators"] == ["generalized-alpha", "energy-conserving", "rk4"]
     assert names["status"] == ["ok", "failed"]
     assert library.spring_abi_version() == cstepper.STEPPER_ABI_VERSION

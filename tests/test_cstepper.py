@@ -257,7 +257,10 @@ def test_the_library_layout_names_what_the_binding_uses() -> None:
     plan, reason = library.plan(system, DynamicOptions())
     assert reason == "" and plan is not None
     layout = plan.library.layout
-    assert set(layout) == {"config", "params", "stats", "integrators", "reasons", "status"}
+    assert set(layout) == {
+        *("config", "params", "stats", "integrators", "reasons", "status"),
+        *("kernels", "follower", "line", "body", "profile", "profile_kinds"),  # the machines
+    }
     assert all(name for names in layout.values() for name in names)
     assert all(len(set(names)) == len(names) for names in layout.values())
     assert layout["integrators"] == ("generalized-alpha", "energy-conserving", "rk4")
@@ -343,8 +346,10 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
     assert {name for name, _ in others} == {
         "band.h",
         "integrators.h",
+        "profiles.h",
         "stepper_driver.h",
         "stepper_layout.h",
+        "stepper_machines.h",
         "stepper_model.h",
         "stepper_state.h",
     }

@@ -86,29 +86,94 @@ class Motor:
         return load_factor * profile.settled, 0.0
 
 
+class _Servos:
+    """The servos of one kind (between two points, or on the ground), batched for one kernel call."""
+
+    def __init__(self, motors: Motors, indices: list[int]) -> None:
+        system = motors.system
+        self.indices = indices
+        self.points = len(motors.locations[indices[0]]) if indices else 0
+        self.dofs = [
+            system.element_dofs[[motors.locations[i][p].element for i in indices]]
+            for p in range(self.points)
+        ]
+        self.elements = [
+            np.array([motors.locations[i][p].element for i in indices], dtype=np.intp)
+            for p in range(self.points)
+        ]
+        self.position = [
+            np.array([motors.locations[i][p].position for i in indices]) for p in range(self.points)
+        ]
+        self.length = [system.length[k] for k in self.elements]
+        self.stiffness = np.array([motors.motors[i].stiffness for i in indices])
+        self.damping = np.array([motors.motors[i].damping for i in indices])
+        self.reference = np.array([motors.reference_angle[i] for i in indices])
+        self.kernel = motors.kernels.servo if self.points == 2 else motors.kernels.servo_ground
+
+    def __call__(self, q, v, angle, rate, stiffness, damping, coefficients):
+        """(force rows (count, size), [psi, torque] rows, matrix rows or None)."""
+        count, size = len(self.indices), N_DOF * self.points
+        arguments = []
+        for p in range(self.points):
+            arguments += [
+                np.ascontiguousarray(q[self.dofs[p]]),
+                np.ascontiguousarray(v[self.dofs[p]]),
+                self.position[p],
+                self.length[p],
+            ]
+        force, state = np.zeros((count, size)), np.zeros((count, 2))
+        matrices = (None, None)
+        if coefficients is not None:
+            matrices = (np.zeros((count, size, size)), np.zeros((count, size, size)))
+        self.kernel(
+            *arguments,
+            stiffness,
+            damping,
+            self.reference + angle,
+            rate,
+            force,
+            state,
+            *matrices,
+        )
+        matrix = None
+        if coefficients is not None:
+            matrix = coefficients[0] * matrices[0] + coefficients[1] * matrices[1]
+        return force, state, matrix
+
+
 class Motors:
     """The motors of a model: torques as moments, servos through the generated kernels."""
 
     def __init__(self, system: Any, kernels: KernelModule) -> None:
         self.system, self.kernels = system, kernels
         self.motors = list(system.model.motors)
+        self.names = [m.name for m in self.motors]
         self.locations = [[system.locate(p) for p in m.points] for m in self.motors]
         self.reference_angle = []
         for motor in self.motors:
             angles = [self._slope_angle(p, system.q_reference[None, :])[0] for p in motor.points]
             self.reference_angle.append(angles[-1] - (angles[0] if len(angles) == 2 else 0.0))
-        self.pairs = [i for i, m in enumerate(self.motors) if m.servo and m.base is not None]
+        servos = [i for i, m in enumerate(self.motors) if m.servo]
+        self.pairs = _Servos(self, [i for i in servos if self.motors[i].base is not None])
+        self.grounded = _Servos(self, [i for i in servos if self.motors[i].base is None])
         self.pair_dofs = (
-            np.array(
-                [np.r_[tuple(self._dofs(loc) for loc in self.locations[i])] for i in self.pairs],
-                dtype=np.intp,
-            )
-            if self.pairs
-            else None
+            np.concatenate(self.pairs.dofs, axis=1).astype(np.intp) if self.pairs.indices else None
         )
-
-    def _dofs(self, location) -> np.ndarray:
-        return self.system.element_dofs[location.element]
+        # torque motors: +tau at `at`, -tau at `base`, as concentrated moments
+        torques = [i for i, m in enumerate(self.motors) if not m.servo]
+        moments = [
+            (i, loc, sign)
+            for i in torques
+            for loc, sign in zip(
+                self.locations[i],
+                (1.0,) if self.motors[i].base is None else (-1.0, 1.0),
+                strict=True,
+            )
+        ]
+        self.moment_motor = np.array([i for i, _, _ in moments], dtype=np.intp)
+        self.moment_elements = np.array([loc.element for _, loc, _ in moments], dtype=np.intp)
+        self.moment_positions = np.array([loc.position for _, loc, _ in moments])
+        self.moment_signs = np.array([sign for _, _, sign in moments])
 
     def _slope_angle(self, point, q: np.ndarray) -> np.ndarray:
         """Slope angle at a point for every sample row of full coordinates q."""
@@ -122,118 +187,81 @@ class Motors:
         )
         return np.arctan2(state[:, 3], state[:, 2])
 
+    def _references(self, indices, t, load_factor) -> tuple[np.ndarray, np.ndarray]:
+        values = [self.motors[i].reference(t, load_factor) for i in indices]
+        return np.array([v for v, _ in values]), np.array([r for _, r in values])
+
     # ------------------------------------------------------------------ forces
     def configuration(
         self, q: np.ndarray, t: float, load_factor: float | None, jacobian: bool
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Contribution to f of the torque motors (minus their moments) and the servo springs:
         full vector, element blocks of its dq-derivative and the servos' pair blocks."""
-        return self._forces(q, None, t, load_factor, (0.0, 1.0) if jacobian else None, "spring")
+        system = self.system
+        total = np.zeros(system.n_full)
+        blocks = np.zeros((system.n_elements, N_DOF, N_DOF)) if jacobian else None
+        if len(self.moment_motor):
+            values, _ = self._references(self.moment_motor, t, load_factor)
+            e = np.ascontiguousarray(q[system.element_dofs[self.moment_elements]])
+            out = np.zeros((len(e), N_DOF))
+            matrix = np.zeros((len(e), N_DOF, N_DOF)) if jacobian else None
+            system.common.point_moment(
+                e,
+                self.moment_positions,
+                system.length[self.moment_elements],
+                self.moment_signs * values,
+                out,
+                matrix,
+            )
+            total -= system.scatter(out, system.element_dofs[self.moment_elements])
+            if jacobian:
+                np.add.at(blocks, self.moment_elements, -matrix)
+        zero = np.zeros(system.n_full)
+        pairs = self._servo_forces(
+            q, zero, t, load_factor, "spring", (0.0, 1.0) if jacobian else None, total, blocks
+        )
+        return total, blocks, pairs
 
     def dampers(
         self, q: np.ndarray, v: np.ndarray, t: float, coefficients: tuple[float, float] | None
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Contribution to f of the servo dampers, with blocks c_v dF/dv + c_q dF/dq."""
-        return self._forces(q, v, t, None, coefficients, "damper")
-
-    def _forces(self, q, v, t, load_factor, coefficients, part):
         system = self.system
         total = np.zeros(system.n_full)
         blocks = np.zeros((system.n_elements, N_DOF, N_DOF)) if coefficients else None
-        pairs = (
-            np.zeros((len(self.pairs), 2 * N_DOF, 2 * N_DOF))
-            if coefficients and self.pairs
-            else None
-        )
-        for i, motor in enumerate(self.motors):
-            value, rate = motor.reference(t, load_factor)
-            if not motor.servo:
-                if part == "spring":
-                    self._torque(i, q, value, total, blocks)
-                continue
-            stiffness, damping = (
-                (motor.stiffness, 0.0) if part == "spring" else (0.0, motor.damping)
-            )
-            if part == "spring":
-                rate = 0.0
-            if stiffness == 0.0 and damping == 0.0:
-                continue
-            force, matrix = self._servo(i, q, v, value, rate, stiffness, damping, coefficients)
-            dofs = np.r_[tuple(self._dofs(loc) for loc in self.locations[i])]
-            np.add.at(total, dofs, force)
-            if matrix is not None:
-                if motor.base is None:
-                    blocks[self.locations[i][0].element] += matrix
-                else:
-                    pairs[self.pairs.index(i)] += matrix
+        pairs = self._servo_forces(q, v, t, None, "damper", coefficients, total, blocks)
         return total, blocks, pairs
 
-    def _torque(self, i: int, q: np.ndarray, torque: float, total: np.ndarray, blocks) -> None:
-        """-Q of +torque at `at` and -torque at `base` (point moments), into total and blocks."""
-        system = self.system
-        motor = self.motors[i]
-        signs = (1.0,) if motor.base is None else (-1.0, 1.0)
-        for location, sign in zip(self.locations[i], signs, strict=True):
-            k = location.element
-            e = np.ascontiguousarray(q[system.element_dofs[[k]]])
-            out = np.zeros((1, N_DOF))
-            matrix = np.zeros((1, N_DOF, N_DOF)) if blocks is not None else None
-            system.common.point_moment(
-                e,
-                np.array([location.position]),
-                system.length[[k]],
-                np.array([sign * torque]),
-                out,
-                matrix,
-            )
-            np.add.at(total, system.element_dofs[k], -out[0])
-            if blocks is not None:
-                blocks[k] -= matrix[0]
-
-    def _servo_call(self, i, q, v, angle, rate, stiffness, damping, matrices=(None, None)):
-        """The servo kernel of motor i at full (q, v): (force, [psi, torque])."""
-        system = self.system
-        arguments = []
-        for location in self.locations[i]:
-            dofs = self._dofs(location)
-            arguments += [
-                np.ascontiguousarray(q[dofs][None, :]),
-                np.ascontiguousarray(v[dofs][None, :]),
-                np.array([location.position]),
-                system.length[[location.element]],
-            ]
-        size = N_DOF * len(self.locations[i])
-        force, state = np.zeros((1, size)), np.zeros((1, 2))
-        kernel = self.kernels.servo if len(self.locations[i]) == 2 else self.kernels.servo_ground
-        kernel(
-            *arguments,
-            np.array([stiffness]),
-            np.array([damping]),
-            np.array([self.reference_angle[i] + angle]),
-            np.array([rate]),
-            force,
-            state,
-            *matrices,
-        )
-        return force[0], state[0]
-
-    def _servo(self, i, q, v, value, rate, stiffness, damping, coefficients):
-        v = np.zeros(self.system.n_full) if v is None else v
-        size = N_DOF * len(self.locations[i])
-        matrices = (None, None)
-        if coefficients is not None:
-            matrices = (np.zeros((1, size, size)), np.zeros((1, size, size)))
-        force, _ = self._servo_call(i, q, v, value, rate, stiffness, damping, matrices)
-        matrix = None
-        if coefficients is not None:
-            c_v, c_q = coefficients
-            matrix = c_v * matrices[0][0] + c_q * matrices[1][0]
-        return force, matrix
+    def _servo_forces(self, q, v, t, load_factor, part, coefficients, total, blocks):
+        """Adds the servos' spring (or damper) forces into total and blocks; the pair blocks."""
+        pairs = None
+        for servos in (self.pairs, self.grounded):
+            if not servos.indices:
+                continue
+            angle, rate = self._references(servos.indices, t, load_factor)
+            if part == "spring":
+                stiffness, damping, rate = (
+                    servos.stiffness,
+                    np.zeros_like(rate),
+                    np.zeros_like(rate),
+                )
+            else:
+                stiffness, damping = np.zeros_like(rate), servos.damping
+            force, _, matrix = servos(q, v, angle, rate, stiffness, damping, coefficients)
+            dofs = np.concatenate(servos.dofs, axis=1)
+            total += self.system.scatter(force, dofs)
+            if matrix is None:
+                continue
+            if servos is self.pairs:
+                pairs = matrix
+            else:
+                np.add.at(blocks, servos.elements[0], matrix)
+        return pairs
 
     # ------------------------------------------------------------------ probes
     def relative_angle(self, name: str, q: np.ndarray) -> np.ndarray:
         """phi = theta(at) - theta(base) - phi_0 of every sample row of q (unwrapped)."""
-        i = [m.name for m in self.motors].index(name)
+        i = self.names.index(name)
         motor = self.motors[i]
         angles = [np.unwrap(self._slope_angle(p, q)) for p in motor.points]
         relative = angles[-1] - (angles[0] if len(angles) == 2 else 0.0)
@@ -243,15 +271,16 @@ class Motors:
         self, name: str, times: np.ndarray, q: np.ndarray, v: np.ndarray | None
     ) -> np.ndarray:
         """The torque on `at` (N m) at every sample."""
-        i = [m.name for m in self.motors].index(name)
+        i = self.names.index(name)
         motor = self.motors[i]
         if not motor.servo:
-            return np.array([motor.torque.evaluate(t)[0] for t in times])
-        if v is None:
-            v = np.zeros_like(q)
+            return np.array([motor.torque.evaluate(float(t))[0] for t in times])
+        servos = self.pairs if motor.base is not None else self.grounded
+        k = servos.indices.index(i)
+        v = np.zeros_like(q) if v is None else v
         out = np.empty(len(times))
         for s, t in enumerate(times):
-            value, rate = motor.reference(float(t), None)
-            _, state = self._servo_call(i, q[s], v[s], value, rate, motor.stiffness, motor.damping)
-            out[s] = state[1]
+            angle, rate = self._references(servos.indices, float(t), None)
+            _, state, _ = servos(q[s], v[s], angle, rate, servos.stiffness, servos.damping, None)
+            out[s] = state[k, 1]
         return out

@@ -18,9 +18,15 @@ if TYPE_CHECKING:
 
 
 def balance(
-    system: System, time: np.ndarray, q: np.ndarray, dynamic: bool, static_factor: bool
+    system: System,
+    time: np.ndarray,
+    q: np.ndarray,
+    dynamic: bool,
+    static_factor: bool,
+    qd: np.ndarray | None = None,
 ) -> np.ndarray:
-    """M q'' + Q_elastic - Q_applied for every sample, shaped (n_samples, n_full), vectorized.
+    """M q'' + Q_elastic - Q_applied for every sample, shaped (n_samples, n_full), vectorized
+    (with machines: their forces too, sample by sample).
 
     q'' comes from the equations of motion (dynamic) or is zero (static).
     """
@@ -52,6 +58,8 @@ def balance(
         force_columns = [k for k, ld in enumerate(system.model.loads) if ld.type == "force"]
         for (_, vector), k in zip(system.point_forces, force_columns, strict=True):
             balance -= factors[:, k : k + 1] * vector[None, :]
+    if system.machines is not None:
+        return _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic)
     if dynamic:
         inertia_rhs = np.zeros((ns, system.n_full))
         if system.time_dependent:
@@ -67,8 +75,51 @@ def balance(
     return balance
 
 
+def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic):
+    """The balance of a model with machines: their configuration forces and, dynamic, their
+    damping and the bodies' inertia, with q'' from M(q) q'' = -(forces), sample by sample."""
+    machines = system.machines
+    zero = np.zeros(system.n_full)
+    for i, t in enumerate(time):
+        load_factor = None if dynamic else float(t)
+        balance[i] += machines.configuration(
+            q[i], float(t), load_factor, factors[i], gravity_factor[i], False
+        )[0]
+        if not dynamic:
+            continue
+        v = zero if qd is None else qd[i]
+        balance[i] += machines.dynamic(q[i], v, zero, float(t), None)[0]
+        second = system.P @ system.constraint_rhs(float(t))[2] if system.time_dependent else zero
+        mass = system.mass_storage
+        blocks = machines.mass_blocks(q[i])
+        body_mass = None
+        if blocks is not None:
+            mass = mass + system.assemble_matrix(blocks)
+            r = np.repeat(system.element_dofs, 8, axis=1).ravel()
+            c = np.tile(system.element_dofs, (1, 8)).ravel()
+            body_mass = sps.csr_matrix(
+                (blocks.ravel(), (r, c)), shape=(system.n_full, system.n_full)
+            )
+        inertia = system.full_mass @ second
+        if body_mass is not None:
+            inertia = inertia + body_mass @ second
+        reduced = -system.layout.solve(
+            system.layout.factor(mass), system.DT @ (balance[i] + inertia)
+        )
+        acceleration = system.D @ reduced + second
+        balance[i] += system.full_mass @ acceleration
+        if body_mass is not None:
+            balance[i] += body_mass @ acceleration
+    return balance
+
+
 def ground_reactions(
-    system: System, time: np.ndarray, q: np.ndarray, dynamic: bool, static_factor: bool
+    system: System,
+    time: np.ndarray,
+    q: np.ndarray,
+    dynamic: bool,
+    static_factor: bool,
+    qd: np.ndarray | None = None,
 ) -> dict:
     """Force (and clamp moment) that the ground applies at each pin and clamp, per sample.
 
@@ -85,12 +136,17 @@ def ground_reactions(
     C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
     normal = (C @ C.T).toarray()
     multipliers = np.linalg.lstsq(
-        normal, (C @ balance(system, time, q, dynamic, static_factor).T), rcond=None
+        normal, (C @ balance(system, time, q, dynamic, static_factor, qd).T), rcond=None
     )[0].T
     out = {}
     for j in grounded:
         joint_rows = [r for r, row in enumerate(rows) if row.joint == j]
         joint = system.model.joints[j]
+        if joint.type == "slider":  # the normal force lambda n of the line on the point
+            dx, dy = joint.direction
+            normal = np.array([-dy, dx]) / np.hypot(dx, dy)
+            out[f"joint{j}"] = multipliers[:, joint_rows[:1]] * normal[None, :]
+            continue
         if joint.type != "clamp":
             out[f"joint{j}"] = multipliers[:, joint_rows[:2]]
             continue

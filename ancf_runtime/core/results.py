@@ -122,7 +122,9 @@ def build_result(
     )
     reactions = {}
     if analysis in ("static", "dynamic") and with_reactions:
-        reactions = ground_reactions(system, time, q, analysis == "dynamic", analysis == "static")
+        reactions = ground_reactions(
+            system, time, q, analysis == "dynamic", analysis == "static", qd
+        )
     return Result(
         analysis,
         system,

@@ -8,6 +8,7 @@ reduced matrices keep the sparsity of the chain. Element loops are vectorized ke
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -18,6 +19,17 @@ from .. import kernels
 from .constraints import constraint_rows, eliminate, right_hand_side
 from .linalg import MatrixLayout
 from .model import N_DOF, Formulation, Joint, Model, Point
+
+
+@functools.cache
+def _cached_path(transform_shape: tuple[int, ...], block_shape: tuple[int, ...]) -> list:
+    """The contraction path einsum(optimize=True) picks for these shapes, found once."""
+    transform, blocks = np.empty(transform_shape), np.empty(block_shape)
+    return np.einsum_path("bia,bij,bjc->bac", transform, blocks, transform, optimize=True)[0]
+
+
+def _path(transform: np.ndarray, blocks: np.ndarray) -> list:
+    return _cached_path(transform.shape, blocks.shape)
 
 
 @dataclass(frozen=True)
@@ -222,7 +234,9 @@ class System:
     def _reduce(blocks: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
         if transform is None:
             return blocks
-        return np.einsum("bia,bij,bjc->bac", transform, blocks, transform, optimize=True)
+        return np.einsum(
+            "bia,bij,bjc->bac", transform, blocks, transform, optimize=_path(transform, blocks)
+        )
 
     def _reduce_blocks(self, blocks: np.ndarray) -> np.ndarray:
         return self._reduce(blocks, self._transform)

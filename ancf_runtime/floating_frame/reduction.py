@@ -53,6 +53,11 @@ def check_supported(model: Model, beam_name: str | None = None, probes: tuple = 
             f"({names}). Systems of beams need ANCF"
         )
     beam = model.beams[0] if beam_name is None else model.beam(beam_name)
+    if model.has_machines or any(j.type == "slider" for j in model.joints):
+        raise ValueError(
+            "the floating-frame model has no damping, bodies, motors, sliders, follower or "
+            "distributed loads; use ANCF for this model"
+        )
     joint = root_joint(model, beam)
     if joint.type == "clamp" and model.initial_angular_velocity != 0.0:
         raise ValueError(

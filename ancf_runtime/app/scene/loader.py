@@ -24,6 +24,7 @@ from ...core.probes import Probe
 from ...solvers.settings import OPTIONS_OF_ANALYSIS, AnalysisOptions, DynamicOptions
 from .build import read_floating_frame, read_model, read_probe
 from .errors import SceneError
+from .machines import check_static
 from .overrides import apply_override
 from .schema import ANALYSES, BACKENDS, scene_fields
 from .tables import Table
@@ -152,6 +153,8 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
     title = root.string("title", Path(file).stem)
     analysis = root.choice("analysis", ANALYSES, "dynamic", "analysis")
     model = read_model(root)
+    if analysis == "static":
+        check_static(file, model)
     names: set[str] = set()
     probes = tuple(read_probe(t, model, names, analysis) for t in root.tables("probes", "probes"))
     output = _output(root)

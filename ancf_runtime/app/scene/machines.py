@@ -102,3 +102,18 @@ def read_motors(
         except ValueError as error:
             raise SceneError(table.file, table.path, str(error)) from None
         model.add_motor(motor)
+
+
+def check_static(file: str, model: Model) -> None:
+    """A static analysis takes every profile at its settled value: refuse one that never settles."""
+    for i, load in enumerate(model.loads):
+        try:
+            load.static_factor()
+        except ValueError as error:
+            raise SceneError(file, f"loads[{i}].time", str(error)) from None
+    for i, motor in enumerate(model.motors):
+        try:
+            motor.reference(None, 1.0)
+        except ValueError as error:
+            key = "angle" if motor.servo else "torque"
+            raise SceneError(file, f"motors[{i}].{key}", str(error)) from None

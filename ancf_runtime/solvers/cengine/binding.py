@@ -29,13 +29,15 @@ from ..dynamics import control, monitor
 from ..dynamics.ancf import trajectory_result
 from ..dynamics.driver import Trajectory
 from ..dynamics.implicit import generalized_alpha_parameters
-from ..dynamics.problem import NOT_FINITE, STRETCH_LIMIT, AncfProblem, stretch_reason
+from ..dynamics.machines import ancf_problem
+from ..dynamics.problem import NOT_FINITE, STRETCH_LIMIT, stretch_reason
 from ..dynamics.registry import stepper_class
 from ..dynamics.stepper import CONTRACTION
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
 from .library import STEPPER_ABI_VERSION, Plan, StepperUnavailable, plan
+from .machines import Packer
 
 __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_dynamic_c"]
 
@@ -61,7 +63,7 @@ class CStepper:
     def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
         self.system, self.options, self.plan = system, options, plan
         library = plan.library
-        self.problem = AncfProblem(system)
+        self.problem = ancf_problem(system)
         self.init_stats = SolverStats()
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
@@ -128,7 +130,10 @@ class CStepper:
                 v_scale=v_scale,
                 divergence=DIVERGENCE,
             )
-        force_loads = list(system.point_forces)
+        packer = Packer(system, library.layout)
+        point_loads = packer.point_loads()
+        machine_config, kernels, machine_data = packer.machines()
+        profiles = packer.profiles()
         config = {
             "n": system.n,
             "elements": system.n_elements,
@@ -138,20 +143,28 @@ class CStepper:
             "modified_newton": int(options.newton == "modified"),
             "max_iterations": options.max_iterations,
             "fixed": int(self.fixed),
-            "loads": len(force_loads),
+            "loads": len(point_loads),
             "refresh": refresh,
             "refresh_iterations": refresh_iterations,
             "watch_energy": int(self.problem.balanced),
             "order": stepper.order,
             "regrow_after": control.REGROW_AFTER,
             "even_split": control.EVEN_SPLIT,
+            "profile_values": len(profiles),
+            "midpoint_work": int(stepper.work_rule == "midpoint"),
+            **machine_config,
         }
+        params.update(
+            mass_damping=system.model.mass_damping,
+            gravity_x=system.model.gravity[0],
+            gravity_y=system.model.gravity[1],
+        )
         gravity = (
             system.reduce(system.gravity_force)
             if system.model.gravity != (0.0, 0.0)
             else np.zeros(system.n)
         )
-        applied = np.vstack([gravity, *(system.reduce(v) for _, v in force_loads)])
+        applied = np.vstack([gravity, *(system.reduce(v) for v, _ in point_loads)])
         arrays = {
             "config": np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
             "params": np.array([params[k] for k in library.layout["params"]], dtype=float),
@@ -163,11 +176,13 @@ class CStepper:
             "second_moment": system.second_moment,
             "mass": np.ascontiguousarray(system.element_mass, dtype=float),
             "applied": np.ascontiguousarray(applied, dtype=float),
-            "ramps": np.array([ld.ramp_time for ld, _ in force_loads] or [0.0], dtype=float),
+            "profiles": profiles,
             "q0": np.ascontiguousarray(q0, dtype=float),
             "v0": np.ascontiguousarray(v0, dtype=float),
             "mode": np.ascontiguousarray(mode, dtype=float),
             "error_scale": np.ascontiguousarray(self.problem.error_scale, dtype=float),
+            "kernels": kernels,
+            "machine_data": machine_data,
         }
         arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
         handle = ctypes.c_void_p()
@@ -182,6 +197,7 @@ class CStepper:
         self.filled = np.zeros(1, dtype=np.int64)
         self._t = np.empty(0)
         self._work = np.empty(0)
+        self._dissipated = np.empty(0)
         self._q = np.empty((0, system.n))
         self._v = np.empty((0, system.n))
         self.calls = 0
@@ -203,7 +219,7 @@ class CStepper:
         if len(self._t) - filled >= rows:
             return
         capacity = max(2 * len(self._t), filled + rows, 16)
-        for name in ("_t", "_work", "_q", "_v"):
+        for name in ("_t", "_work", "_dissipated", "_q", "_v"):
             old = getattr(self, name)
             new = np.empty((capacity, *old.shape[1:]))
             new[:filled] = old[:filled]
@@ -223,6 +239,7 @@ class CStepper:
             self._q.ctypes.data,
             self._v.ctypes.data,
             self._work.ctypes.data,
+            self._dissipated.ctypes.data,
             self.stats.ctypes.data,
         )
         self.calls += 1
@@ -299,6 +316,7 @@ class CStepper:
             q=[self.q0, *self._q[:filled]],
             v=[self.v0, *self._v[:filled]],
             work=[0.0, *self._work[:filled]],
+            dissipated=[0.0, *self._dissipated[:filled]],
         )
 
 

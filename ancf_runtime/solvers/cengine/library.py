@@ -6,8 +6,10 @@ headers it includes), compiled with ``-I`` this folder and ``-DANCF_STEPPER_ABI`
 describes its own array layout (``layout()``): the binding packs and reads by those names.
 
 Scope: one element formulation, joints that fix or share nodal coordinates (q = D qbar + P b
-with D a 0/1 map: pins, clamps, revolutes and straight welds at nodes), gravity and constant
-or ramped point forces, and the integrators generalized-alpha, energy-conserving and RK4.
+with D a 0/1 map: pins, clamps, revolutes, straight welds and axis-parallel sliders at nodes),
+gravity, point forces and distributed loads with time profiles, follower loads, Kelvin-Voigt
+and mass-proportional damping, point masses and rigid bodies (see machines.py), and the
+integrators generalized-alpha, energy-conserving and RK4.
 Other models run in the Python loop; :func:`unsupported_reason` names the reason.
 """
 
@@ -24,9 +26,10 @@ import numpy as np
 from ...core.system import System
 from ...kernels import compiler, stepper_file
 from ..settings import DynamicOptions
+from . import machines
 
 #: The stepper ABI, defined here only: the C headers take it as -DANCF_STEPPER_ABI.
-STEPPER_ABI_VERSION = 2
+STEPPER_ABI_VERSION = 3
 #: The hand-written C of the engine (stepper_core.h and the headers it includes).
 CENGINE_DIR = Path(__file__).resolve().parent
 STEPPER_CFLAGS = (*compiler.CFLAGS, f"-DANCF_STEPPER_ABI={STEPPER_ABI_VERSION}")
@@ -84,11 +87,11 @@ def _load(source: Path) -> Library:
         for key, values in (part.split("=") for part in layout_fn().decode().split(";"))
     }
     create = getattr(library, f"{prefix}create")
-    create.argtypes = [ctypes.c_void_p] * 15 + [ctypes.POINTER(ctypes.c_void_p)]
+    create.argtypes = [ctypes.c_void_p] * 17 + [ctypes.POINTER(ctypes.c_void_p)]
     create.restype = ctypes.c_int
     run = getattr(library, f"{prefix}run")
     run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]
-    run.argtypes += [ctypes.c_void_p] * 6
+    run.argtypes += [ctypes.c_void_p] * 7
     run.restype = ctypes.c_int
     state = getattr(library, f"{prefix}state")
     state.argtypes = [ctypes.c_void_p] * 3
@@ -134,11 +137,9 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         return None, "a prescribed rotation makes the constraints time-dependent"
     if system.moment_loads:
         return None, "moment loads are not in the C stepper"
-    if system.machines is not None:
-        return (
-            None,
-            "damping, bodies, motors and follower or distributed loads are not in the C stepper",
-        )
+    machine_reason = machines.unsupported(system, options.integrator)
+    if machine_reason:
+        return None, machine_reason
     full_map = _coordinate_map(system)
     if full_map is None:
         return None, (

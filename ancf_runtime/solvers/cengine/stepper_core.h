@@ -15,9 +15,10 @@
  *   const char *<prefix>layout(void)   names of the config, params and stats arrays and of
  *                                      the integrator, reason and status codes (stepper_layout.h)
  *   int  <prefix>create(config, params, map, offset, length, youngs_modulus, area,
- *                       second_moment, mass, applied, ramps, q0, v0, mode, error_scale, &handle)
+ *                       second_moment, mass, applied, profiles, q0, v0, mode, error_scale,
+ *                       kernels, machine_data, &handle)
  *   int  <prefix>run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
- *                    work_out, stats)
+ *                    work_out, dissipated_out, stats)
  *   void <prefix>state(handle, q, v)    the last accepted state
  *   void <prefix>destroy(handle)
  */
@@ -71,9 +72,9 @@ static int stepper_create(const int64_t *config, const double *params, const int
                           const double *offset, const double *length,
                           const double *youngs_modulus, const double *area,
                           const double *second_moment, const double *element_mass,
-                          const double *applied, const double *ramps, const double *q0,
+                          const double *applied, const double *profiles, const double *q0,
                           const double *v0, const double *mode, const double *error_scale,
-                          void **handle)
+                          const int64_t *kernels, const double *machine_data, void **handle)
 {
     *handle = NULL;
     Stepper *s = calloc(1, sizeof(Stepper));
@@ -111,9 +112,9 @@ static int stepper_create(const int64_t *config, const double *params, const int
     }
     int singular = 0;
     if (!missing) {
-        s->model = model_create(s, config[CONFIG_ELEMENTS], config[CONFIG_LOADS], map, offset,
-                                length, youngs_modulus, area, second_moment, element_mass,
-                                applied, ramps, &singular);
+        s->model = model_create(s, config, params, map, offset, length, youngs_modulus, area,
+                                second_moment, element_mass, applied, profiles, kernels,
+                                machine_data, &singular);
         missing = !s->model;
     }
     if (missing || singular) {
@@ -170,22 +171,22 @@ int ANCF_EXPORT(create)(const int64_t *config, const double *params, const int64
                         const double *offset, const double *length,
                         const double *youngs_modulus, const double *area,
                         const double *second_moment, const double *element_mass,
-                        const double *applied, const double *ramps, const double *q0,
+                        const double *applied, const double *profiles, const double *q0,
                         const double *v0, const double *mode, const double *error_scale,
-                        void **handle)
+                        const int64_t *kernels, const double *machine_data, void **handle)
 {
     return stepper_create(config, params, map, offset, length, youngs_modulus, area,
-                          second_moment, element_mass, applied, ramps, q0, v0, mode,
-                          error_scale, handle);
+                          second_moment, element_mass, applied, profiles, q0, v0, mode,
+                          error_scale, kernels, machine_data, handle);
 }
 
 /* Advance until t >= t_stop, max_steps steps or max_out stored rows (see stepper_run). */
 int ANCF_EXPORT(run)(void *handle, double t_stop, int64_t max_steps, int64_t max_out,
                      int64_t *filled, double *t_out, double *q_out, double *v_out,
-                     double *work_out, double *stats)
+                     double *work_out, double *dissipated_out, double *stats)
 {
     return stepper_run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
-                       work_out, stats);
+                       work_out, dissipated_out, stats);
 }
 
 /* The current (last accepted) state into q and v. */

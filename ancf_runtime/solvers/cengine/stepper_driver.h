@@ -129,10 +129,11 @@ static void monitor_accept(Stepper *s)
 /* the loop (driver.integrate) */
 
 static void store(const Stepper *s, int64_t row, double *t_out, double *q_out, double *v_out,
-                  double *work_out)
+                  double *work_out, double *dissipated_out)
 {
     t_out[row] = s->stats[STAT_T];
     work_out[row] = s->stats[STAT_WORK];
+    dissipated_out[row] = s->stats[STAT_DISSIPATED];
     memcpy(q_out + row * s->n, s->q, (size_t)s->n * sizeof(double));
     memcpy(v_out + row * s->n, s->v, (size_t)s->n * sizeof(double));
 }
@@ -153,7 +154,7 @@ static int fail(Stepper *s, int reason, double t, double h, double step, int fin
  * *filled counts them. Returns a status (enum status). */
 static int stepper_run(void *handle, double t_stop, int64_t max_steps, int64_t max_out,
                        int64_t *filled, double *t_out, double *q_out, double *v_out,
-                       double *work_out, double *stats)
+                       double *work_out, double *dissipated_out, double *stats)
 {
     Stepper *s = handle;
     const double time_step = s->p[PARAM_TIME_STEP], end = s->p[PARAM_END_TIME];
@@ -183,8 +184,10 @@ static int stepper_run(void *handle, double t_stop, int64_t max_steps, int64_t m
             h_next = rejected_step(s, h_try, s->stats[STAT_ERROR]);
         } else {
             s->step_work = model_applied_work(s, s->q, t, s->q_c, t + h_try);
-            const int bad =
-                monitor_check(s, s->q_c, s->v_c, t + h_try, s->stats[STAT_WORK] + s->step_work);
+            s->step_dissipated = model_dissipated_work(s, s->q, s->v, s->q_c, s->v_c, t, t + h_try);
+            const double net = s->stats[STAT_WORK] + s->step_work - s->stats[STAT_DISSIPATED] -
+                               s->step_dissipated;
+            const int bad = monitor_check(s, s->q_c, s->v_c, t + h_try, net);
             if (bad) {
                 if (s->fixed) {
                     status = fail(s, bad, t + h_try, h_try, s->stats[STAT_STEPS] + 1.0, 1);
@@ -210,11 +213,12 @@ static int stepper_run(void *handle, double t_stop, int64_t max_steps, int64_t m
         accept(s);
         monitor_accept(s);
         s->stats[STAT_WORK] += s->step_work;
+        s->stats[STAT_DISSIPATED] += s->step_dissipated;
         s->stats[STAT_T] = t + h_try >= target * (1 - 1e-15) ? target : t + h_try;
         s->stats[STAT_STEPS] += 1.0;
         ++taken;
         if (s->stats[STAT_T] >= target) {
-            store(s, *filled, t_out, q_out, v_out, work_out);
+            store(s, *filled, t_out, q_out, v_out, work_out, dissipated_out);
             ++*filled;
             ++written;
             s->stats[STAT_SAMPLE] += 1.0;

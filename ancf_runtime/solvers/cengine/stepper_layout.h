@@ -29,7 +29,15 @@
     NEXT(WATCH_ENERGY, "watch_energy")      /* 1: the monitor watches the energy balance */ \
     NEXT(ORDER, "order")                    /* the controller's exponent 1/(order + 1) */   \
     NEXT(REGROW_AFTER, "regrow_after")      /* fixed steps: successes before doubling */    \
-    NEXT(EVEN_SPLIT, "even_split")          /* steps before a sample split evenly */
+    NEXT(EVEN_SPLIT, "even_split")          /* steps before a sample split evenly */        \
+    NEXT(PROFILE_VALUES, "profile_values")  /* length of the profiles array */              \
+    NEXT(MACHINES, "machines")              /* 1: the machines of stepper_machines.h */     \
+    NEXT(DAMPED, "damped")                  /* 1: Kelvin-Voigt damping of the elements */   \
+    NEXT(FOLLOWERS, "followers")            /* follower forces */                           \
+    NEXT(LINE_ELEMENTS, "line_elements")    /* elements under local distributed loads */    \
+    NEXT(BODIES, "bodies")                  /* rigid bodies and point masses */             \
+    NEXT(RIGID, "rigid")                    /* 1: a body's inertia depends on q */          \
+    NEXT(MIDPOINT_WORK, "midpoint_work")    /* 1: damping work at the step midpoint */
 
 /* Real parameters, in the order of the create() array. */
 #define ANCF_PARAMS(FIRST, NEXT)                                                            \
@@ -69,7 +77,10 @@
     NEXT(T_ESTIMATE, "t_estimate")                                                          \
     NEXT(Q_SCALE, "q_scale")                /* RK4: scales of the divergence test */        \
     NEXT(V_SCALE, "v_scale")                /* and of the power iteration */                \
-    NEXT(DIVERGENCE, "divergence")
+    NEXT(DIVERGENCE, "divergence")                                                          \
+    NEXT(MASS_DAMPING, "mass_damping")      /* alpha: the damping force alpha M v (1/s) */  \
+    NEXT(GRAVITY_X, "gravity_x")            /* gravity, for the bodies */                   \
+    NEXT(GRAVITY_Y, "gravity_y")
 
 /* Statistics and state written by run(); counts are exact in a double. */
 #define ANCF_STATS(FIRST, NEXT)                                                             \
@@ -105,7 +116,8 @@
     NEXT(FAIL_SCALE, "fail_scale")                                                          \
     NEXT(STABLE_STEP, "stable_step")        /* RK4: current stability limit, omega_max */   \
     NEXT(OMEGA_MAX, "omega_max")            /* and the time of its estimate */              \
-    NEXT(T_ESTIMATE, "t_estimate")
+    NEXT(T_ESTIMATE, "t_estimate")                                                          \
+    NEXT(DISSIPATED, "dissipated")          /* work of the damping forces */
 
 #define ANCF_INTEGRATORS(FIRST, NEXT)                                                       \
     FIRST(GENERALIZED_ALPHA, "generalized-alpha")                                           \
@@ -127,6 +139,39 @@
     NEXT(ENERGY_GROWTH, "energy_growth")    /* the monitor: the energy balance broke */     \
     NEXT(ENERGY_GAIN, "energy_gain")        /* the monitor: a step gained too much energy */ \
     NEXT(MAX_STEPS, "max_steps")
+
+/* The machines' generated kernels (addresses, in the kernels array of create()) and the
+ * fields of their records in the machine_data array (stepper_machines.h). */
+#define ANCF_KERNELS(FIRST, NEXT)                                                           \
+    FIRST(DAMPING_FORCE, "damping_force")   /* the formulation's Kelvin-Voigt kernel */     \
+    NEXT(FOLLOWER_FORCE, "follower_force")  /* element_machines kernels */                  \
+    NEXT(DISTRIBUTED_LOCAL_FORCE, "distributed_local_force")                                \
+    NEXT(BODY_INERTIA, "body_inertia")                                                      \
+    NEXT(BODY_GRAVITY, "body_gravity")                                                      \
+    NEXT(BODY_ENERGY, "body_energy")
+
+#define ANCF_FOLLOWER(FIRST, NEXT)                                                          \
+    FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(FORCE_T, "force_t")           \
+    NEXT(FORCE_N, "force_n") NEXT(PROFILE, "profile")
+
+#define ANCF_LINE(FIRST, NEXT)                                                              \
+    FIRST(ELEMENT, "element") NEXT(LOAD_T, "load_t") NEXT(LOAD_N, "load_n")                 \
+    NEXT(PROFILE, "profile")
+
+#define ANCF_BODY(FIRST, NEXT)                                                              \
+    FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(MASS, "mass")                 \
+    NEXT(INERTIA, "inertia") NEXT(OFFSET_T, "offset_t") NEXT(OFFSET_N, "offset_n")
+
+/* A time profile's record in the profiles array (profiles.h); a table's points follow the
+ * records, its record holds their offset and count. */
+#define ANCF_PROFILE(FIRST, NEXT)                                                           \
+    FIRST(KIND, "kind") NEXT(A, "a") NEXT(B, "b") NEXT(C, "c") NEXT(D, "d")                 \
+    NEXT(OFFSET, "offset") NEXT(COUNT, "count")
+
+#define ANCF_PROFILE_KINDS(FIRST, NEXT)                                                     \
+    FIRST(NONE, "none") NEXT(CONSTANT, "constant") NEXT(RAMP, "ramp")                       \
+    NEXT(SPIN_UP, "spin-up") NEXT(HARMONIC, "harmonic") NEXT(REST_TO_REST, "rest-to-rest")  \
+    NEXT(TABLE, "table")
 
 /* What run() returns. */
 #define ANCF_STATUS(FIRST, NEXT)                                                            \
@@ -152,6 +197,25 @@ enum integrator {
 enum reason { ANCF_REASONS(ANCF_REASON_ENUMERATOR, ANCF_REASON_ENUMERATOR) REASON_COUNT };
 enum status { ANCF_STATUS(ANCF_STATUS_ENUMERATOR, ANCF_STATUS_ENUMERATOR) STATUS_COUNT };
 
+#define ANCF_KERNEL_ENUMERATOR(NAME, STRING) KERNEL_##NAME,
+#define ANCF_FOLLOWER_ENUMERATOR(NAME, STRING) FOLLOWER_##NAME,
+#define ANCF_LINE_ENUMERATOR(NAME, STRING) LINE_##NAME,
+#define ANCF_BODY_ENUMERATOR(NAME, STRING) BODY_##NAME,
+#define ANCF_PROFILE_ENUMERATOR(NAME, STRING) PROFILE_##NAME,
+#define ANCF_PROFILE_KIND_ENUMERATOR(NAME, STRING) PROFILE_KIND_##NAME,
+
+enum kernel_index { ANCF_KERNELS(ANCF_KERNEL_ENUMERATOR, ANCF_KERNEL_ENUMERATOR) KERNEL_COUNT };
+enum follower_field {
+    ANCF_FOLLOWER(ANCF_FOLLOWER_ENUMERATOR, ANCF_FOLLOWER_ENUMERATOR) FOLLOWER_RECORD
+};
+enum line_field { ANCF_LINE(ANCF_LINE_ENUMERATOR, ANCF_LINE_ENUMERATOR) LINE_RECORD };
+enum body_field { ANCF_BODY(ANCF_BODY_ENUMERATOR, ANCF_BODY_ENUMERATOR) BODY_RECORD };
+enum profile_field { ANCF_PROFILE(ANCF_PROFILE_ENUMERATOR, ANCF_PROFILE_ENUMERATOR) PROFILE_RECORD };
+enum profile_kind {
+    ANCF_PROFILE_KINDS(ANCF_PROFILE_KIND_ENUMERATOR, ANCF_PROFILE_KIND_ENUMERATOR)
+        PROFILE_KIND_COUNT
+};
+
 /* ------------------------------------------------------------------------------------------ */
 /* the layout string, joined at compile time: "=" before a list's first name, "," between */
 
@@ -164,6 +228,12 @@ static const char LAYOUT[] =
     ";stats" ANCF_STATS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";integrators" ANCF_INTEGRATORS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";reasons" ANCF_REASONS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
-    ";status" ANCF_STATUS(ANCF_FIRST_NAME, ANCF_NEXT_NAME);
+    ";status" ANCF_STATUS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";kernels" ANCF_KERNELS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";follower" ANCF_FOLLOWER(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";line" ANCF_LINE(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";body" ANCF_BODY(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";profile" ANCF_PROFILE(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";profile_kinds" ANCF_PROFILE_KINDS(ANCF_FIRST_NAME, ANCF_NEXT_NAME);
 
 #endif /* ANCF_STEPPER_LAYOUT_H */

@@ -28,6 +28,8 @@
 #define N_DOF 8
 #define BLOCK 32 /* elements per kernel call */
 
+struct Machines; /* stepper_machines.h: damping, bodies, follower and distributed loads */
+
 /* The kernel interface: defined by the including stepper file. */
 static void element_force(const int64_t n, const double *restrict e,
                           const double *restrict length, const double *restrict youngs_modulus,
@@ -49,7 +51,8 @@ struct Model {
     int64_t mass_upper;
     double *gravity;      /* reduced gravity force */
     double *load_vectors; /* loads x n reduced point forces at full value */
-    double *ramps;        /* ramp time of each point force (0: constant) */
+    double *profiles;     /* the time profile of each point force, then the machines' (profiles.h) */
+    struct Machines *machines; /* NULL: none */
     double *energy0, *energy1; /* element strain energies at q0 and at the candidate q1 */
     double *energy_scratch;    /* ne element energies of the monitor */
     double *elastic, *applied, *power0, *power1; /* scratch vectors of n */
@@ -158,7 +161,9 @@ static void element_energies(const Model *m, const double *x, double *out)
     }
 }
 
-/* Reduced applied force at t: gravity (if asked) plus the ramped point forces. */
+#include "stepper_machines.h"
+
+/* Reduced applied force at t: gravity (if asked) plus the point forces times their profiles. */
 static void applied_force(const Stepper *s, double t, int with_gravity, double *out)
 {
     const Model *m = s->model;
@@ -166,8 +171,7 @@ static void applied_force(const Stepper *s, double t, int with_gravity, double *
         out[i] = with_gravity ? m->gravity[i] : 0.0;
     }
     for (int64_t k = 0; k < m->loads; ++k) {
-        const double ramp = m->ramps[k];
-        const double factor = ramp <= 0.0 ? 1.0 : fmin(fmax(t / ramp, 0.0), 1.0);
+        const double factor = profile_at(m->profiles, k, t);
         const double *vector = m->load_vectors + k * s->n;
         for (int64_t i = 0; i < s->n; ++i) {
             out[i] = out[i] + factor * vector[i];
@@ -188,16 +192,19 @@ static void force(Stepper *s, const double *x, double t, double *f, double *matr
     for (int64_t i = 0; i < s->n; ++i) {
         f[i] = m->elastic[i] - m->applied[i];
     }
+    if (m->machines) {
+        machines_configuration(s, x, t, 1, f, matrix);
+    }
 }
 
 /* ------------------------------------------------------------------------------------------ */
 /* the problem interface */
 
-/* r = M a + f(q, t); with coefficients (c_a, c_v, c_q), matrix = c_a M + c_q K. */
+/* r = M a + f(q, t) (+ the machines' F(q, v, a)); with coefficients (c_a, c_v, c_q),
+ * matrix = c_a M + c_q K (+ the machines' blocks). */
 static void model_residual(Stepper *s, const double *q, const double *v, const double *a,
                            double t, const double *coefficients, double *r, double *matrix)
 {
-    (void)v;
     if (coefficients) {
         scaled_mass(s, coefficients[0], matrix);
     }
@@ -206,16 +213,32 @@ static void model_residual(Stepper *s, const double *q, const double *v, const d
     for (int64_t i = 0; i < s->n; ++i) {
         r[i] = s->mv[i] + s->f[i];
     }
+    if (s->model->machines) {
+        machines_dynamic(s, q, v, a, coefficients, 1.0, r, coefficients ? matrix : NULL);
+    }
 }
 
 /* out = -M^-1 f(q, t), with the mass matrix factored at creation. */
 static void model_acceleration(Stepper *s, const double *q, const double *v, double t,
                                double *out)
 {
-    (void)v;
     const Model *m = s->model;
     force(s, q, t, out, NULL);
-    band_solve(&s->band, m->mass_lu, m->mass_pivots, m->mass_upper, out);
+    if (m->machines) { /* F(q, v, 0), and M + M_b(q) with bodies */
+        machines_dynamic(s, q, v, m->machines->zero, NULL, 1.0, out, NULL);
+    }
+    if (m->machines && m->machines->bodies > 0) {
+        const Machines *ms = m->machines;
+        if (machines_factor_mass(s, q) != 0) {
+            for (int64_t i = 0; i < s->n; ++i) {
+                out[i] = NAN; /* a singular mass matrix: the callers see a non-finite state */
+            }
+            return;
+        }
+        band_solve(&s->band, ms->total_lu, ms->total_pivots, ms->total_upper, out);
+    } else {
+        band_solve(&s->band, m->mass_lu, m->mass_pivots, m->mass_upper, out);
+    }
     for (int64_t i = 0; i < s->n; ++i) {
         out[i] = -out[i];
     }
@@ -301,6 +324,18 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
             scatter(s, m->map + k * N_DOF, ge, matrix ? block : NULL, 2.0, g, matrix);
         }
     }
+    if (m->machines) { /* the machines at the midpoint (MachineProblem.energy_residual) */
+        Machines *ms = m->machines;
+        for (int64_t i = 0; i < n; ++i) {
+            ms->q_mid[i] = 0.5 * (q0[i] + q1[i]);
+            ms->v_mid[i] = (q1[i] - q0[i]) / h;
+            ms->a_mid[i] = (2.0 / (h * h)) * (q1[i] - q0[i] - h * v0[i]);
+        }
+        const double coefficients[3] = {4.0 / (h * h), 2.0 / h, 1.0};
+        machines_configuration(s, ms->q_mid, t + 0.5 * h, 1, g, matrix);
+        machines_dynamic(s, ms->q_mid, ms->v_mid, ms->a_mid, matrix ? coefficients : NULL, 1.0, g,
+                         matrix);
+    }
     applied_force(s, t + 0.5 * h, 1, m->applied);
     for (int64_t i = 0; i < n; ++i) {
         g[i] = g[i] - m->applied[i];
@@ -338,6 +373,12 @@ static void model_energies(Stepper *s, const double *q, const double *v, double 
     }
     *elastic = strain;
     *potential = strain - dot(m->gravity, q, s->n);
+    if (m->machines && m->machines->bodies > 0) {
+        double body_kinetic, body_gravity;
+        machines_energies(s, q, v, &body_kinetic, &body_gravity);
+        *kinetic += body_kinetic;
+        *potential += body_gravity;
+    }
 }
 
 /* Work of the point forces over a step (trapezoidal rule), as the Python loop sums it. */
@@ -345,8 +386,9 @@ static double model_applied_work(Stepper *s, const double *q0, double t0, const 
                                  double t1)
 {
     Model *m = s->model;
+    const double machines = m->machines ? machines_work(s, q0, t0, q1, t1) : 0.0;
     if (m->loads == 0) {
-        return 0.0;
+        return machines;
     }
     applied_force(s, t0, 0, m->power0);
     applied_force(s, t1, 0, m->power1);
@@ -354,7 +396,14 @@ static double model_applied_work(Stepper *s, const double *q0, double t0, const 
     for (int64_t i = 0; i < s->n; ++i) {
         sum += (m->power0[i] + m->power1[i]) * (q1[i] - q0[i]);
     }
-    return 0.5 * sum;
+    return 0.5 * sum + machines;
+}
+
+/* Work of the damping forces over a step (0 without damping). */
+static double model_dissipated_work(Stepper *s, const double *q0, const double *v0,
+                                    const double *q1, const double *v1, double t0, double t1)
+{
+    return s->model->machines ? machines_dissipated(s, q0, v0, q1, v1, t0, t1) : 0.0;
 }
 
 /* REASON_NONE, or why (q, v) is unphysical: NaN/inf, or a stretch |r'| above the limit at an
@@ -398,7 +447,7 @@ static void model_destroy(Model *m)
     }
     double *vectors[] = {m->offset,  m->length,   m->youngs_modulus, m->area,
                          m->second_moment, m->element_mass, m->mass, m->mass_lu,
-                         m->gravity, m->load_vectors, m->ramps, m->energy0,
+                         m->gravity, m->load_vectors, m->profiles, m->energy0,
                          m->energy1, m->energy_scratch, m->elastic, m->applied,
                          m->power0, m->power1};
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
@@ -406,6 +455,7 @@ static void model_destroy(Model *m)
     }
     free(m->map);
     free(m->mass_pivots);
+    machines_destroy(m->machines);
     free(m);
 }
 
@@ -419,12 +469,14 @@ static double *copy_of(const double *source, int64_t count)
 }
 
 /* The model of the create() arrays; NULL when out of memory. *singular: the mass matrix. */
-static Model *model_create(const Stepper *s, int64_t ne, int64_t loads, const int64_t *map,
-                           const double *offset, const double *length,
+static Model *model_create(const Stepper *s, const int64_t *config, const double *params,
+                           const int64_t *map, const double *offset, const double *length,
                            const double *youngs_modulus, const double *area,
                            const double *second_moment, const double *element_mass,
-                           const double *applied, const double *ramps, int *singular)
+                           const double *applied, const double *profiles,
+                           const int64_t *kernels, const double *machine_data, int *singular)
 {
+    const int64_t ne = config[CONFIG_ELEMENTS], loads = config[CONFIG_LOADS];
     const int64_t n = s->n, blocks = ne * N_DOF, band = s->band.ldab * n;
     Model *m = calloc(1, sizeof(Model));
     if (!m) {
@@ -444,7 +496,7 @@ static Model *model_create(const Stepper *s, int64_t ne, int64_t loads, const in
     m->mass_lu = copy_of(NULL, band);
     m->gravity = copy_of(applied, n);
     m->load_vectors = copy_of(applied + n, loads * n);
-    m->ramps = copy_of(ramps, loads);
+    m->profiles = copy_of(profiles, config[CONFIG_PROFILE_VALUES]);
     m->energy0 = copy_of(NULL, ne);
     m->energy1 = copy_of(NULL, ne);
     m->energy_scratch = copy_of(NULL, ne);
@@ -454,13 +506,20 @@ static Model *model_create(const Stepper *s, int64_t ne, int64_t loads, const in
     m->power1 = copy_of(NULL, n);
     if (!m->map || !m->mass_pivots || !m->offset || !m->length || !m->youngs_modulus ||
         !m->area || !m->second_moment || !m->element_mass || !m->mass || !m->mass_lu ||
-        !m->gravity || !m->load_vectors || !m->ramps || !m->energy0 || !m->energy1 ||
+        !m->gravity || !m->load_vectors || !m->profiles || !m->energy0 || !m->energy1 ||
         !m->energy_scratch ||
         !m->elastic || !m->applied || !m->power0 || !m->power1) {
         model_destroy(m);
         return NULL;
     }
     memcpy(m->map, map, (size_t)blocks * sizeof(int64_t));
+    if (config[CONFIG_MACHINES]) {
+        m->machines = machines_create(s, config, params, kernels, machine_data);
+        if (!m->machines) {
+            model_destroy(m);
+            return NULL;
+        }
+    }
     /* the reduced mass matrix, summed in element order as the Python assembly does */
     for (int64_t k = 0; k < ne; ++k) {
         const int64_t *rows = m->map + k * N_DOF;

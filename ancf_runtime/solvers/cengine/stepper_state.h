@@ -48,8 +48,8 @@ typedef struct Stepper {
     int error_points;
     /* the divergence monitor (monitor.DivergenceMonitor) */
     double energy0, energy_previous, energy_scale, gravity0, energy_total_c, energy_scale_c;
-    /* the driver's work of the applied loads over the candidate step */
-    double step_work;
+    /* the driver's work of the applied loads, and of the damping, over the candidate step */
+    double step_work, step_dissipated;
     /* RK4 stability guard: power-iteration vector, steps since the last estimate */
     double *mode, *trial;
     int64_t refresh, refresh_iterations, since_estimate;

@@ -101,9 +101,21 @@ class MachineProblem(AncfProblem):
         return -self.layout.solve(lu, f)
 
     def acceleration_jacobian(self, q, v, t, stats) -> np.ndarray:
-        raise ValueError(
-            "radau integrates models without damping, bodies and motors only; use generalized-alpha"
-        )
+        """d(q', v')/d(q, v) = [[0, I], [-M^-1 (K + dF/dq), -M^-1 dF/dv]] (dense, for Radau),
+        with M = M + M_b(q) at q; the derivative of M_b(q) is left out (the Jacobian only
+        drives Radau's Newton iterations, not its accuracy)."""
+        n = self.n
+        a = self.acceleration(q, v, t, stats)
+        _, stiffness = self.residual(q, v, a, t, (0.0, 0.0, 1.0), stats)
+        _, damping = self.residual(q, v, a, t, (0.0, 1.0, 0.0), stats)
+        lu = self.layout.factor(self.total_mass(q, t))
+        stats.factorizations += 1
+        jacobian = np.zeros((2 * n, 2 * n))
+        jacobian[:n, n:] = np.eye(n)
+        for rows, storage in ((slice(0, n), stiffness), (slice(n, 2 * n), damping)):
+            dense = self.layout.to_sparse(storage).toarray()
+            jacobian[n:, rows] = -self.layout.solve(lu, dense)
+        return jacobian
 
     @property
     def mass(self):

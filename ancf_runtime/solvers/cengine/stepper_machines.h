@@ -1,0 +1,425 @@
+/* Machines of the ANCF model in C: damping, bodies, follower and local distributed loads.
+ *
+ * It mirrors ancf_runtime/core/machines.py and solvers/dynamics/machines.py (MachineProblem)
+ * operation by operation. Every force comes from a generated kernel, called through its
+ * address (the kernels array of create(): the formulation's damping_force and the
+ * element_machines kernels, compiled by the runtime's kernel loader); nothing here derives
+ * math. The split is Python's:
+ *   machines_configuration  follower and local distributed loads (times their profiles) and
+ *                           the bodies' gravity: part of f(q, t)
+ *   machines_dynamic        Kelvin-Voigt and mass-proportional damping and the bodies'
+ *                           inertia: added to M a + f, with c_a, c_v, c_q blocks
+ * Global distributed loads are constant vectors with profiles, among the point loads.
+ * Servos and torque motors are not here: a model with them runs in the Python loop.
+ *
+ * machine_data holds, in order: the axial and the bending retardation time of every element
+ * (2 ne), then FOLLOWER_RECORD doubles per follower, LINE_RECORD per element under a local
+ * distributed load and BODY_RECORD per body (the X-macros of stepper_layout.h).
+ */
+#ifndef ANCF_STEPPER_MACHINES_H
+#define ANCF_STEPPER_MACHINES_H
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "band.h"
+#include "profiles.h"
+#include "stepper_layout.h"
+#include "stepper_state.h"
+
+/* The generated kernels' prototypes (ABI 1: n, then the argument arrays in order). */
+typedef void (*damping_kernel)(int64_t n, const double *e, const double *ed, const double *length,
+                               const double *youngs_modulus, const double *area,
+                               const double *second_moment, const double *axial_time,
+                               const double *bending_time, double *force,
+                               double *velocity_jacobian, double *jacobian);
+typedef void (*follower_kernel)(int64_t n, const double *e, const double *position,
+                                const double *length, const double *force_t,
+                                const double *force_n, double *force, double *jacobian);
+typedef void (*line_kernel)(int64_t n, const double *e, const double *length,
+                            const double *load_t, const double *load_n, double *force,
+                            double *jacobian);
+typedef void (*inertia_kernel)(int64_t n, const double *e, const double *ed, const double *edd,
+                               const double *position, const double *length, const double *mass,
+                               const double *inertia, const double *offset_t,
+                               const double *offset_n, const double *mass_damping, double *force,
+                               double *mass_matrix, double *velocity_jacobian, double *jacobian);
+typedef void (*gravity_kernel)(int64_t n, const double *e, const double *position,
+                               const double *length, const double *mass, const double *offset_t,
+                               const double *offset_n, const double *gravity_x,
+                               const double *gravity_y, double *force, double *jacobian);
+typedef void (*energy_kernel)(int64_t n, const double *e, const double *ed, const double *position,
+                              const double *length, const double *mass, const double *inertia,
+                              const double *offset_t, const double *offset_n,
+                              const double *gravity_x, const double *gravity_y, double *energy);
+
+typedef struct Machines {
+    int damped, rigid, midpoint_work;
+    int64_t followers, line_elements, bodies;
+    damping_kernel damping;
+    follower_kernel follower;
+    line_kernel line;
+    inertia_kernel inertia;
+    gravity_kernel gravity;
+    energy_kernel energy;
+    double mass_damping, gravity_x, gravity_y;
+    double *axial_time, *bending_time;    /* ne each */
+    double *follower_data, *line_data, *body_data; /* records */
+    double *total_mass, *total_lu;        /* M + M_b(q) (band layout) and its LU */
+    int64_t *total_pivots, total_upper;
+    int total_valid;                      /* point masses only: factored once */
+    double *q_mid, *v_mid, *a_mid, *zero, *work; /* scratch vectors of n */
+} Machines;
+
+/* ------------------------------------------------------------------------------------------ */
+/* element rates and the records */
+
+/* Element velocities (or accelerations) of elements first .. first + count - 1: the map
+ * only, the constant part P b has no rate. */
+static void gather_rates(const Model *m, int64_t first, int64_t count, const double *x,
+                         double *out)
+{
+    for (int64_t b = 0; b < count; ++b) {
+        for (int64_t d = 0; d < N_DOF; ++d) {
+            const int64_t row = m->map[(first + b) * N_DOF + d];
+            out[b * N_DOF + d] = row >= 0 ? x[row] : 0.0;
+        }
+    }
+}
+
+/* vector[rows] += weight * values; matrix as scatter() does (scale times block). */
+static void scatter_weighted(const Stepper *s, const int64_t *rows, double weight,
+                             double *values, const double *block, double scale, double *vector,
+                             double *matrix)
+{
+    for (int64_t d = 0; d < N_DOF; ++d) {
+        values[d] *= weight;
+    }
+    scatter(s, rows, values, block, scale, vector, matrix);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* the configuration forces: follower and local distributed loads, body gravity */
+
+/* Adds to f the loads' contribution (minus their generalized forces) at x, t; with a matrix,
+ * minus their Jacobians. with_gravity: the bodies' gravity too. */
+static void machines_configuration(Stepper *s, const double *x, double t, int with_gravity,
+                                   double *f, double *matrix)
+{
+    const Model *m = s->model;
+    const Machines *ms = m->machines;
+    double e[N_DOF], force[N_DOF], jacobian[N_DOF * N_DOF];
+    for (int64_t k = 0; k < ms->followers; ++k) {
+        const double *record = ms->follower_data + k * FOLLOWER_RECORD;
+        const int64_t element = (int64_t)record[FOLLOWER_ELEMENT];
+        const double factor = profile_at(m->profiles, (int64_t)record[FOLLOWER_PROFILE], t);
+        const double ft = factor * record[FOLLOWER_FORCE_T], fn = factor * record[FOLLOWER_FORCE_N];
+        gather(m, element, 1, x, e);
+        ms->follower(1, e, record + FOLLOWER_POSITION, m->length + element, &ft, &fn, force,
+                     matrix ? jacobian : NULL);
+        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+    }
+    for (int64_t k = 0; k < ms->line_elements; ++k) {
+        const double *record = ms->line_data + k * LINE_RECORD;
+        const int64_t element = (int64_t)record[LINE_ELEMENT];
+        const double factor = profile_at(m->profiles, (int64_t)record[LINE_PROFILE], t);
+        const double qt = factor * record[LINE_LOAD_T], qn = factor * record[LINE_LOAD_N];
+        gather(m, element, 1, x, e);
+        ms->line(1, e, m->length + element, &qt, &qn, force, matrix ? jacobian : NULL);
+        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+    }
+    if (!with_gravity || (ms->gravity_x == 0.0 && ms->gravity_y == 0.0)) {
+        return;
+    }
+    for (int64_t k = 0; k < ms->bodies; ++k) {
+        const double *record = ms->body_data + k * BODY_RECORD;
+        const int64_t element = (int64_t)record[BODY_ELEMENT];
+        gather(m, element, 1, x, e);
+        ms->gravity(1, e, record + BODY_POSITION, m->length + element, record + BODY_MASS,
+                    record + BODY_OFFSET_T, record + BODY_OFFSET_N, &ms->gravity_x,
+                    &ms->gravity_y, force, matrix ? jacobian : NULL);
+        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+    }
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* the dynamic forces: damping and the bodies' inertia */
+
+/* matrix += c M (the beams' mass, band rows). */
+static void add_scaled_mass(const Stepper *s, double c, double *matrix)
+{
+    for (int64_t j = 0; j < s->n; ++j) {
+        const double *mass = s->model->mass + j * s->band.ldab;
+        double *out = matrix + j * s->band.ldab;
+        for (int64_t i = s->band.kl; i < s->band.ldab; ++i) {
+            out[i] += c * mass[i];
+        }
+    }
+}
+
+/* r += weight F(x, v, a, t); with coefficients (c_a, c_v, c_q), matrix += their blocks.
+ * a NULL: no inertia of the bodies, only their mass damping (the damping's work). */
+static void machines_dynamic(Stepper *s, const double *x, const double *v, const double *a,
+                             const double *coefficients, double weight, double *r, double *matrix)
+{
+    const Model *m = s->model;
+    const Machines *ms = m->machines;
+    const double c_a = coefficients ? coefficients[0] : 0.0;
+    const double c_v = coefficients ? coefficients[1] : 0.0;
+    const double c_q = coefficients ? coefficients[2] : 0.0;
+    double *block_matrix = coefficients ? matrix : NULL;
+    if (ms->damped) {
+        double e[BLOCK * N_DOF], ed[BLOCK * N_DOF], force[BLOCK * N_DOF];
+        double damping[BLOCK * N_DOF * N_DOF], stiffness[BLOCK * N_DOF * N_DOF];
+        for (int64_t first = 0; first < m->ne; first += BLOCK) {
+            const int64_t count = min64(BLOCK, m->ne - first);
+            gather(m, first, count, x, e);
+            gather_rates(m, first, count, v, ed);
+            ms->damping(count, e, ed, m->length + first, m->youngs_modulus + first,
+                        m->area + first, m->second_moment + first, ms->axial_time + first,
+                        ms->bending_time + first, force, block_matrix ? damping : NULL,
+                        block_matrix ? stiffness : NULL);
+            for (int64_t b = 0; b < count; ++b) {
+                double block[N_DOF * N_DOF];
+                if (block_matrix) {
+                    for (int64_t i = 0; i < N_DOF * N_DOF; ++i) {
+                        block[i] = c_v * damping[b * N_DOF * N_DOF + i] +
+                                   c_q * stiffness[b * N_DOF * N_DOF + i];
+                    }
+                }
+                scatter_weighted(s, m->map + (first + b) * N_DOF, weight, force + b * N_DOF,
+                                 block, 1.0, r, block_matrix);
+            }
+        }
+    }
+    if (ms->mass_damping > 0.0) {
+        model_mass_times(s, v, ms->work);
+        for (int64_t i = 0; i < s->n; ++i) {
+            r[i] += weight * ms->mass_damping * ms->work[i];
+        }
+        if (block_matrix) {
+            add_scaled_mass(s, c_v * ms->mass_damping, block_matrix);
+        }
+    }
+    for (int64_t k = 0; k < ms->bodies; ++k) {
+        const double *record = ms->body_data + k * BODY_RECORD;
+        const int64_t element = (int64_t)record[BODY_ELEMENT];
+        double e[N_DOF], ed[N_DOF], edd[N_DOF], force[N_DOF], block[N_DOF * N_DOF];
+        double mass[N_DOF * N_DOF], damping[N_DOF * N_DOF], stiffness[N_DOF * N_DOF];
+        gather(m, element, 1, x, e);
+        gather_rates(m, element, 1, v, ed);
+        gather_rates(m, element, 1, a ? a : ms->zero, edd);
+        const int want = block_matrix != NULL || a == NULL;
+        ms->inertia(1, e, ed, edd, record + BODY_POSITION, m->length + element,
+                    record + BODY_MASS, record + BODY_INERTIA, record + BODY_OFFSET_T,
+                    record + BODY_OFFSET_N, &ms->mass_damping, force, want ? mass : NULL,
+                    block_matrix ? damping : NULL, block_matrix ? stiffness : NULL);
+        if (a == NULL) { /* the mass damping alpha M_b v alone */
+            for (int64_t i = 0; i < N_DOF; ++i) {
+                double sum = 0.0;
+                for (int64_t j = 0; j < N_DOF; ++j) {
+                    sum += mass[i * N_DOF + j] * ed[j];
+                }
+                force[i] = ms->mass_damping * sum;
+            }
+        }
+        if (block_matrix) {
+            for (int64_t i = 0; i < N_DOF * N_DOF; ++i) {
+                block[i] = c_a * mass[i] + c_v * damping[i] + c_q * stiffness[i];
+            }
+        }
+        scatter_weighted(s, m->map + element * N_DOF, weight, force, block, 1.0, r, block_matrix);
+    }
+}
+
+/* The LU of M + M_b(x) into total_lu (kept for point masses, whose M_b is constant). */
+static int machines_factor_mass(Stepper *s, const double *x)
+{
+    const Model *m = s->model;
+    Machines *ms = m->machines;
+    if (ms->total_valid && !ms->rigid) {
+        return 0;
+    }
+    const int64_t band = s->band.ldab * s->n;
+    memcpy(ms->total_mass, m->mass, (size_t)band * sizeof(double));
+    for (int64_t k = 0; k < ms->bodies; ++k) {
+        const double *record = ms->body_data + k * BODY_RECORD;
+        const int64_t element = (int64_t)record[BODY_ELEMENT];
+        double e[N_DOF], force[N_DOF], mass[N_DOF * N_DOF], zero[N_DOF] = {0.0};
+        gather(m, element, 1, x, e);
+        const double no_damping = 0.0;
+        ms->inertia(1, e, zero, zero, record + BODY_POSITION, m->length + element,
+                    record + BODY_MASS, record + BODY_INERTIA, record + BODY_OFFSET_T,
+                    record + BODY_OFFSET_N, &no_damping, force, mass, NULL, NULL);
+        const int64_t *rows = m->map + element * N_DOF;
+        for (int64_t d = 0; d < N_DOF; ++d) {
+            for (int64_t c = 0; c < N_DOF; ++c) {
+                if (rows[d] >= 0 && rows[c] >= 0) {
+                    ms->total_mass[band_slot(&s->band, rows[d], rows[c])] += mass[d * N_DOF + c];
+                }
+            }
+        }
+    }
+    memcpy(ms->total_lu, ms->total_mass, (size_t)band * sizeof(double));
+    s->stats[STAT_FACTORIZATIONS] += 1.0;
+    ms->total_valid = band_factor(&s->band, ms->total_lu, ms->total_pivots, &ms->total_upper) == 0;
+    return ms->total_valid ? 0 : 1;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* energies and work */
+
+/* Kinetic and gravity energy of the bodies at (x, v). */
+static void machines_energies(Stepper *s, const double *x, const double *v, double *kinetic,
+                              double *gravity)
+{
+    const Model *m = s->model;
+    const Machines *ms = m->machines;
+    *kinetic = *gravity = 0.0;
+    for (int64_t k = 0; k < ms->bodies; ++k) {
+        const double *record = ms->body_data + k * BODY_RECORD;
+        const int64_t element = (int64_t)record[BODY_ELEMENT];
+        double e[N_DOF], ed[N_DOF], energy[5];
+        gather(m, element, 1, x, e);
+        gather_rates(m, element, 1, v, ed);
+        ms->energy(1, e, ed, record + BODY_POSITION, m->length + element, record + BODY_MASS,
+                   record + BODY_INERTIA, record + BODY_OFFSET_T, record + BODY_OFFSET_N,
+                   &ms->gravity_x, &ms->gravity_y, energy);
+        *kinetic += energy[0];
+        *gravity += energy[1];
+    }
+}
+
+/* Work of the follower and local distributed loads over a step (trapezoidal rule). */
+static double machines_work(Stepper *s, const double *q0, double t0, const double *q1, double t1)
+{
+    const Machines *ms = s->model->machines;
+    if (ms->followers == 0 && ms->line_elements == 0) {
+        return 0.0;
+    }
+    memset(ms->work, 0, (size_t)s->n * sizeof(double));
+    machines_configuration(s, q0, t0, 0, ms->work, NULL);
+    machines_configuration(s, q1, t1, 0, ms->work, NULL);
+    double sum = 0.0;
+    for (int64_t i = 0; i < s->n; ++i) {
+        sum += ms->work[i] * (q1[i] - q0[i]);
+    }
+    return -0.5 * sum;
+}
+
+/* Work of the damping forces over a step: at the midpoint (energy-conserving), or by the
+ * trapezoidal rule over its ends (MachineProblem.dissipated_work). */
+static double machines_dissipated(Stepper *s, const double *q0, const double *v0,
+                                  const double *q1, const double *v1, double t0, double t1)
+{
+    Machines *ms = s->model->machines;
+    if (!ms->damped && ms->mass_damping <= 0.0) {
+        return 0.0;
+    }
+    const int64_t n = s->n;
+    const double h = t1 - t0;
+    double *force = ms->a_mid; /* free outside the step equations */
+    if (ms->midpoint_work) {
+        for (int64_t i = 0; i < n; ++i) {
+            ms->q_mid[i] = 0.5 * (q0[i] + q1[i]);
+            ms->v_mid[i] = (q1[i] - q0[i]) / h;
+            force[i] = 0.0;
+        }
+        machines_dynamic(s, ms->q_mid, ms->v_mid, NULL, NULL, 1.0, force, NULL);
+        double sum = 0.0;
+        for (int64_t i = 0; i < n; ++i) {
+            sum += force[i] * (q1[i] - q0[i]);
+        }
+        return sum;
+    }
+    double total = 0.0;
+    const double *states[2][2] = {{q0, v0}, {q1, v1}};
+    for (int side = 0; side < 2; ++side) {
+        memset(force, 0, (size_t)n * sizeof(double));
+        machines_dynamic(s, states[side][0], states[side][1], NULL, NULL, 1.0, force, NULL);
+        total += dot(force, states[side][1], n);
+    }
+    return 0.5 * h * total;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* life cycle */
+
+static void machines_destroy(Machines *ms)
+{
+    if (!ms) {
+        return;
+    }
+    double *vectors[] = {ms->axial_time, ms->bending_time, ms->follower_data, ms->line_data,
+                         ms->body_data, ms->total_mass, ms->total_lu, ms->q_mid, ms->v_mid,
+                         ms->a_mid, ms->zero, ms->work};
+    for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
+        free(vectors[k]);
+    }
+    free(ms->total_pivots);
+    free(ms);
+}
+
+static double *machines_copy(const double *source, int64_t count)
+{
+    double *out = calloc((size_t)(count > 0 ? count : 1), sizeof(double));
+    if (out && source && count > 0) {
+        memcpy(out, source, (size_t)count * sizeof(double));
+    }
+    return out;
+}
+
+/* The machines of the create() arrays (config, params, kernel addresses, machine_data);
+ * NULL when out of memory. */
+static Machines *machines_create(const Stepper *s, const int64_t *config, const double *params,
+                                 const int64_t *kernels, const double *data)
+{
+    Machines *ms = calloc(1, sizeof(Machines));
+    if (!ms) {
+        return NULL;
+    }
+    const int64_t ne = config[CONFIG_ELEMENTS], n = s->n, band = s->band.ldab * n;
+    ms->damped = config[CONFIG_DAMPED] != 0;
+    ms->rigid = config[CONFIG_RIGID] != 0;
+    ms->midpoint_work = config[CONFIG_MIDPOINT_WORK] != 0;
+    ms->followers = config[CONFIG_FOLLOWERS];
+    ms->line_elements = config[CONFIG_LINE_ELEMENTS];
+    ms->bodies = config[CONFIG_BODIES];
+    ms->mass_damping = params[PARAM_MASS_DAMPING];
+    ms->gravity_x = params[PARAM_GRAVITY_X];
+    ms->gravity_y = params[PARAM_GRAVITY_Y];
+    ms->damping = (damping_kernel)(intptr_t)kernels[KERNEL_DAMPING_FORCE];
+    ms->follower = (follower_kernel)(intptr_t)kernels[KERNEL_FOLLOWER_FORCE];
+    ms->line = (line_kernel)(intptr_t)kernels[KERNEL_DISTRIBUTED_LOCAL_FORCE];
+    ms->inertia = (inertia_kernel)(intptr_t)kernels[KERNEL_BODY_INERTIA];
+    ms->gravity = (gravity_kernel)(intptr_t)kernels[KERNEL_BODY_GRAVITY];
+    ms->energy = (energy_kernel)(intptr_t)kernels[KERNEL_BODY_ENERGY];
+    const double *follower = data + 2 * ne;
+    const double *line = follower + ms->followers * FOLLOWER_RECORD;
+    const double *body = line + ms->line_elements * LINE_RECORD;
+    ms->axial_time = machines_copy(data, ne);
+    ms->bending_time = machines_copy(data + ne, ne);
+    ms->follower_data = machines_copy(follower, ms->followers * FOLLOWER_RECORD);
+    ms->line_data = machines_copy(line, ms->line_elements * LINE_RECORD);
+    ms->body_data = machines_copy(body, ms->bodies * BODY_RECORD);
+    ms->total_mass = machines_copy(NULL, band);
+    ms->total_lu = machines_copy(NULL, band);
+    ms->total_pivots = calloc((size_t)(n > 0 ? n : 1), sizeof(int64_t));
+    double **vectors[] = {&ms->q_mid, &ms->v_mid, &ms->a_mid, &ms->zero, &ms->work};
+    int missing = !ms->axial_time || !ms->bending_time || !ms->follower_data ||
+                  !ms->line_data || !ms->body_data || !ms->total_mass || !ms->total_lu ||
+                  !ms->total_pivots;
+    for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
+        *vectors[k] = machines_copy(NULL, n);
+        missing |= !*vectors[k];
+    }
+    if (missing) {
+        machines_destroy(ms);
+        return NULL;
+    }
+    return ms;
+}
+
+#endif /* ANCF_STEPPER_MACHINES_H */
