@@ -40,6 +40,36 @@ def tip_mass_root(mass_ratio: float, mode: int = 1) -> float:
     return roots[-1]
 
 
+def tip_body_root(
+    mass_ratio: float, inertia_ratio: float, mode: int = 1, offset_ratio: float = 0.0
+) -> float:
+    """lambda = beta L of a cantilever with a rigid tip body: mass ratio M / m, rotary inertia
+    J / (m L^2) about its centre, which sits offset_ratio L beyond the tip along the beam.
+    With w_c = w + d w' the centre's deflection, the tip conditions are
+    EI w''' = -M omega^2 w_c and EI w'' = J omega^2 w' + M d omega^2 w_c; for
+    w = A (cosh - cos) + B (sinh - sin) their determinant vanishes. J = d = 0: Blevins' equation."""
+
+    def determinant(x: float) -> float:
+        ch, sh, c, s = math.cosh(x), math.sinh(x), math.cos(x), math.sin(x)
+        w0 = np.array([ch - c, sh - s])
+        w1 = x * np.array([sh + s, ch - c])
+        w2 = x**2 * np.array([ch + c, sh + s])
+        w3 = x**3 * np.array([sh - s, ch + c])
+        centre = w0 + offset_ratio * w1
+        moment = w2 - inertia_ratio * x**4 * w1 - mass_ratio * offset_ratio * x**4 * centre
+        shear = w3 + mass_ratio * x**4 * centre
+        return float((moment[0] * shear[1] - moment[1] * shear[0]) / (1 + x**6))
+
+    roots, x = [], 1e-3
+    while len(roots) < mode:
+        step = 1e-3
+        while determinant(x) * determinant(x + step) > 0:
+            x += step
+        roots.append(brentq(determinant, x, x + step, xtol=1e-14))
+        x += step
+    return roots[-1]
+
+
 def tip_mass_frequency(
     mass_ratio: float, bending_stiffness: float, beam_mass: float, length: float, mode: int = 1
 ) -> float:
@@ -99,7 +129,9 @@ def slider_position(crank_angle: np.ndarray, crank: float, rod: float) -> np.nda
     return crank * np.cos(crank_angle) + np.sqrt(rod**2 - (crank * np.sin(crank_angle)) ** 2)
 
 
-def peaks(times: np.ndarray, values: np.ndarray, after: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def peaks(
+    times: np.ndarray, values: np.ndarray, after: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """(times, values) of the local maxima of a sampled signal after a time."""
     i = np.flatnonzero((values[1:-1] > values[:-2]) & (values[1:-1] >= values[2:])) + 1
     i = i[times[i] > after]

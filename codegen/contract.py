@@ -29,6 +29,8 @@ BENDING_SLUG = {
     "linear": "linear",
 }
 MODULE_PATTERN = "elastic_{axial}_{bending}_{quadrature}"
+#: The Kelvin-Voigt damping kernels of a formulation: a module apart, loaded by damped models only.
+DAMPING_PATTERN = "damping_{axial}_{bending}_{quadrature}"
 COMMON_MODULE = "element_common"
 #: The C engine's file of one variant module.
 STEPPER_PATTERN = "stepper_{module}.c"
@@ -66,6 +68,15 @@ class ModelVariant:
     def module_name(self) -> str:
         """File stem of the generated module, e.g. ``elastic_gl_exact_full``."""
         return MODULE_PATTERN.format(
+            axial=AXIAL_SLUG[self.axial],
+            bending=BENDING_SLUG[self.bending],
+            quadrature=self.quadrature,
+        )
+
+    @property
+    def damping_module_name(self) -> str:
+        """File stem of the variant's damping module, e.g. ``damping_gl_exact_full``."""
+        return DAMPING_PATTERN.format(
             axial=AXIAL_SLUG[self.axial],
             bending=BENDING_SLUG[self.bending],
             quadrature=self.quadrature,

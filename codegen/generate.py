@@ -93,8 +93,9 @@ def generate_standard(out: Path) -> list[Path]:
 
 
 def generate_variant(variant: ModelVariant, out: Path) -> list[Path]:
-    """One variant's files (NumPy, C and its C stepper), e.g. into the on-demand kernel cache."""
-    return write(emit([registry.variant_module(variant)]), out)
+    """One variant's files (NumPy, C and its C stepper) and its damping module's, e.g. into the
+    on-demand kernel cache."""
+    return write(emit([registry.variant_module(variant), registry.damping_module(variant)]), out)
 
 
 def generate_variant_files(axial: str, bending: str, quadrature: str, out: Path) -> list[Path]:

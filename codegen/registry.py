@@ -50,7 +50,17 @@ def variant_module(variant: ModelVariant) -> ModuleSpec:
         variant.module_name,
         f"Elastic kernels of the planar ANCF beam element: {variant.describe()}.",
         variant,
-        (*kernels.variant_kernels(variant), damping.damping_force_kernel(variant)),
+        kernels.variant_kernels(variant),
+    )
+
+
+def damping_module(variant: ModelVariant) -> ModuleSpec:
+    """The Kelvin-Voigt damping force of one formulation (loaded by damped models only)."""
+    return ModuleSpec(
+        variant.damping_module_name,
+        f"Kelvin-Voigt damping of the planar ANCF beam element: {variant.describe()}.",
+        None,
+        (damping.damping_force_kernel(variant),),
     )
 
 
@@ -82,5 +92,6 @@ def standard_modules() -> list[ModuleSpec]:
         common_module(),
         *(variant_module(v) for v in STANDARD_VARIANTS),
         floating_frame_module(),
+        *(damping_module(v) for v in STANDARD_VARIANTS),
         machines_module(),
     ]

@@ -1704,10 +1704,10 @@ jacobian: (n, 16, 16) d force / d e (optional)
         t11 = 6.0/lb
         t12 = -Yb*t11 + t11*t7
         t13 = -t12
-        t14 = cos(phi)
+        t14 = np.cos(phi)
         pb0 = eb_0*t12 + eb_2*t10 + eb_4*t13 + eb_6*t9
         t15 = pb0*t14
-        t16 = sin(phi)
+        t16 = np.sin(phi)
         pb1 = eb_1*t12 + eb_3*t10 + eb_5*t13 + eb_7*t9
         t17 = pb1*t16
         t18 = t15 + t17
@@ -2885,8 +2885,8 @@ jacobian: (n, 8, 8) d force / d e (optional)
         t4 = 6.0/lb
         t5 = -Yb*t4 + t0*t4
         t6 = -t5
-        t7 = sin(phi)
-        t8 = cos(phi)
+        t7 = np.sin(phi)
+        t8 = np.cos(phi)
         pb0 = eb_0*t5 + eb_2*t3 + eb_4*t6 + eb_6*t2
         pb1 = eb_1*t5 + eb_3*t3 + eb_5*t6 + eb_7*t2
         t9 = pb0*t7 - pb1*t8

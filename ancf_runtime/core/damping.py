@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import kernels
+
 
 @dataclass(frozen=True)
 class Damping:
@@ -37,7 +39,7 @@ class MaterialDamping:
     """The Kelvin-Voigt damping forces of the damped beams, through each formulation's
     generated damping_force kernel, and mass-proportional damping alpha M v of the beams."""
 
-    def __init__(self, system: Any) -> None:
+    def __init__(self, system: Any, backend: str = "auto") -> None:
         self.system = system
         model = system.model
         times = np.zeros((system.n_elements, 2))
@@ -47,8 +49,13 @@ class MaterialDamping:
         self.axial_time = np.ascontiguousarray(times[:, 0])
         self.bending_time = np.ascontiguousarray(times[:, 1])
         damped = np.flatnonzero(times.any(axis=1))
-        self.groups = [(group, np.intersect1d(group.elements, damped)) for group in system.groups]
-        self.groups = [(g, k) for g, k in self.groups if len(k)]
+        self.groups = []  # (damping kernel module, its damped elements) per formulation
+        for group in system.groups:
+            k = np.intersect1d(group.elements, damped)
+            if len(k):
+                f = group.formulation
+                module = kernels.load_damping(f.axial, f.bending, f.quadrature, backend)
+                self.groups.append((module, k))
         self.mass_damping = float(model.mass_damping)
 
     @property
@@ -67,14 +74,14 @@ class MaterialDamping:
         if coefficients is not None:
             c_v, c_q = coefficients
             blocks = (c_v * self.mass_damping) * system.element_mass
-        for group, k in self.groups:
+        for module, k in self.groups:
             dofs = system.element_dofs[k]
             e, ed = np.ascontiguousarray(q[dofs]), np.ascontiguousarray(v[dofs])
             force = np.empty((len(k), 8))
             damping = stiffness = None
             if coefficients is not None:
                 damping, stiffness = np.empty((len(k), 8, 8)), np.empty((len(k), 8, 8))
-            group.module.damping_force(
+            module.damping_force(
                 e,
                 ed,
                 system.length[k],

@@ -45,7 +45,7 @@ class Machines:
             if any(ld.type in ("follower", "distributed") for ld in model.loads)
             else None
         )
-        damping = MaterialDamping(system)
+        damping = MaterialDamping(system, backend)
         self.damping = damping if damping.active else None
         self.bodies = Bodies(system, self.kernels) if model.bodies else None
         self.motors = Motors(system, self.kernels) if model.motors else None

@@ -13,7 +13,15 @@ from .manifest import (
     stepper_file,
     variant_module_name,
 )
-from .modules import Kernel, KernelModule, load_common, load_machines, load_module, load_variant
+from .modules import (
+    Kernel,
+    KernelModule,
+    load_common,
+    load_damping,
+    load_machines,
+    load_module,
+    load_variant,
+)
 from .on_demand import KernelUnavailable
 
 __all__ = [
@@ -24,6 +32,7 @@ __all__ = [
     "KernelUnavailable",
     "common_module",
     "load_common",
+    "load_damping",
     "load_machines",
     "load_module",
     "load_variant",

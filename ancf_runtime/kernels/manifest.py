@@ -41,6 +41,17 @@ def variant_module_name(axial: str, bending: str, quadrature: str) -> str:
     )
 
 
+def damping_module_name(axial: str, bending: str, quadrature: str) -> str:
+    """The damping module of a formulation, e.g. ``damping_gl_exact_full``."""
+    variant_module_name(axial, bending, quadrature)  # checks the options
+    options = model_options()
+    return manifest()["damping_pattern"].format(
+        axial=options["axial"][axial],
+        bending=options["bending"][bending],
+        quadrature=options["quadrature"][quadrature],
+    )
+
+
 def common_module() -> str:
     """The formulation-independent kernel module (mass, gravity, loads, kinematics)."""
     return manifest()["common_module"]

@@ -23,6 +23,7 @@ from .manifest import (
     ABI_VERSION,
     BACKENDS,
     common_module,
+    damping_module_name,
     machines_module,
     manifest,
     variant_module_name,
@@ -162,6 +163,22 @@ def load_common(backend: str = "auto") -> KernelModule:
 def load_machines(backend: str = "auto") -> KernelModule:
     """Follower and distributed loads, rigid bodies and servos (loaded only by models with them)."""
     return _load(machines_module(), generated_dir(), backend)
+
+
+def load_damping(
+    axial: str = "green-lagrange",
+    bending: str = "exact",
+    quadrature: str = "full",
+    backend: str = "auto",
+) -> KernelModule:
+    """Kelvin-Voigt damping kernels of one formulation (loaded by damped models only)."""
+    name = damping_module_name(axial, bending, quadrature)
+    folder = generated_dir()
+    if name not in manifest()["modules"]:
+        folder = generate_on_demand(
+            variant_module_name(axial, bending, quadrature), axial, bending, quadrature
+        )
+    return _load(name, folder, backend)
 
 
 def load_variant(

@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from types import ModuleType
 
-from .manifest import ABI_VERSION, manifest
+from .manifest import ABI_VERSION, damping_module_name, manifest
 from .paths import cache_dir
 
 
@@ -53,7 +53,12 @@ def import_generator() -> ModuleType:
 def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
     """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
     folder = on_demand_dir(module_name)
-    if (folder / f"{module_name}.py").exists() and (folder / f"{module_name}.c").exists():
+    damping = damping_module_name(axial, bending, quadrature)
+    if all(
+        (folder / f"{name}{suffix}").exists()
+        for name in (module_name, damping)
+        for suffix in (".py", ".c")
+    ):
         return folder
     try:
         generator = import_generator()
@@ -70,6 +75,11 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
         generator.generate.generate_variant_files(axial, bending, quadrature, staging)
         with contextlib.suppress(OSError):  # another process won the race; its folder is equivalent
             os.replace(staging, folder)
+        if staging.exists():  # an older folder without every file: add the missing ones
+            for path in staging.iterdir():
+                with contextlib.suppress(OSError):
+                    if not (folder / path.name).exists():
+                        os.replace(path, folder / path.name)
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)

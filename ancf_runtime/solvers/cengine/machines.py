@@ -41,7 +41,9 @@ def unsupported(system: System, integrator: str) -> str:
         return ""
     if machines.motors is not None:
         return "motors and servos are not in the C stepper"
-    if machines.kernels.backend != "c":
+    damping = machines.damping
+    modules = [machines.kernels, *(m for m, _ in (damping.groups if damping else ()))]
+    if any(module.backend != "c" for module in modules):
         return "the machine kernels run on the NumPy backend (no C compiler)"
     if machines.bodies is not None and integrator == "rk4":
         return "rk4 with bodies runs in the Python loop (its stability estimate includes them)"
@@ -107,8 +109,9 @@ class Packer:
         if damping is not None and damping.groups:
             config["damped"] = 1
             data[0] = np.r_[damping.axial_time, damping.bending_time]
+            module = damping.groups[0][0]  # one formulation: the C engine holds one
             kernels[self.layout["kernels"].index("damping_force")] = _address(
-                system.groups[0].module.kernels["damping_force"]
+                module.kernels["damping_force"]
             )
         for name in (
             "follower_force",

@@ -25,6 +25,12 @@ class NumpyPrinter(ArithmeticPrinter, PythonCodePrinter):
     def _print_Abs(self, expr: sp.Function) -> str:
         return f"np.abs({self._print(expr.args[0])})"
 
+    def _print_cos(self, expr: sp.Function) -> str:
+        return f"np.cos({self._print(expr.args[0])})"
+
+    def _print_sin(self, expr: sp.Function) -> str:
+        return f"np.sin({self._print(expr.args[0])})"
+
     def _print_atan2(self, expr: sp.Function) -> str:
         return f"np.arctan2({self._print(expr.args[0])}, {self._print(expr.args[1])})"
 
