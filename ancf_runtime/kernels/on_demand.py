@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from types import ModuleType
 
-from .manifest import ABI_VERSION, damping_module_name, manifest
+from .manifest import ABI_VERSION, manifest
 from .paths import cache_dir
 
 
@@ -50,15 +50,14 @@ def import_generator() -> ModuleType:
     return generator
 
 
-def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
-    """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
+def generate_on_demand(
+    module_name: str, axial: str, bending: str, quadrature: str, wanted: str | None = None
+) -> Path:
+    """Generate a non-standard variant (and its damping module) into the cache (needs SymPy);
+    returns its folder. wanted: the module that must be there (default: the variant's)."""
     folder = on_demand_dir(module_name)
-    damping = damping_module_name(axial, bending, quadrature)
-    if all(
-        (folder / f"{name}{suffix}").exists()
-        for name in (module_name, damping)
-        for suffix in (".py", ".c")
-    ):
+    wanted = wanted or module_name
+    if (folder / f"{wanted}.py").exists() and (folder / f"{wanted}.c").exists():
         return folder
     try:
         generator = import_generator()

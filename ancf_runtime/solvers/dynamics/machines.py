@@ -88,14 +88,13 @@ class MachineProblem(AncfProblem):
         f, _ = self.forces(q, t, False, stats)
         force, _, _ = self._dynamic(q, v, np.zeros(self.n), t, None)
         f = f + system.reduce(force)
-        if self.machines.bodies is None:
-            lu = self.mass_lu(stats)
-        elif self._constant_mass:
+        lu = self.mass_lu(stats)  # the beams' LU (the C engine's at creation, too)
+        if self.machines.bodies is not None and self._constant_mass:
             if self._total_mass_lu is None:
                 self._total_mass_lu = self.layout.factor(self.total_mass(q, t))
                 stats.factorizations += 1
             lu = self._total_mass_lu
-        else:
+        elif self.machines.bodies is not None:
             lu = self.layout.factor(self.total_mass(q, t))
             stats.factorizations += 1
         return -self.layout.solve(lu, f)
