@@ -1,7 +1,7 @@
 """The generated manifest: the one carrier of what the generator decided and the runtime shares.
 
 Element options (axial, bending, quadrature) with their module slugs, the kernel ABI, the
-generator version and the shipped modules come from ``generated/manifest.json``; the runtime
+generator version, the shipped modules and the points where section fields are reported come from ``generated/manifest.json``; the runtime
 reads them here and nowhere else.
 """
 
@@ -60,6 +60,12 @@ def common_module() -> str:
 def machines_module() -> str:
     """The module of follower and distributed loads, rigid bodies and servos."""
     return manifest()["machines_module"]
+
+
+def field_points() -> tuple[float, ...]:
+    """Y = x/l of the points of every element where section fields are reported: the 2-point
+    Gauss rule, where a cubic element's curvature and bending moment are most accurate."""
+    return tuple(manifest()["field_points"])
 
 
 def stepper_file(module_name: str) -> str:

@@ -5,10 +5,22 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ...core.model import LOAD_FRAMES, Beam, Formulation, Joint, Load, Model, Point, Rotation
+from ...core.model import (
+    LOAD_FRAMES,
+    MAX_NAME_LENGTH,
+    Beam,
+    Formulation,
+    Joint,
+    Load,
+    Model,
+    Point,
+    Rotation,
+)
 from ...core.probes import MOTOR_PROBES, Probe
 from ...core.profiles import Profile
+from ...kernels.user_formulations import FormulationSource
 from .errors import SceneError
+from .formulation import read_formulation, read_parameters
 from .machines import read_damping, read_masses, read_motors
 from .profiles import profile_from_table, read_profile
 from .schema import (
@@ -28,6 +40,10 @@ from .tables import Table, suggest, type_name
 
 def read_name(table: Table, seen: set[str], what: str) -> str:
     name = table.string("name")
+    if len(name) > MAX_NAME_LENGTH:
+        raise table.error(
+            "name", f"a {what} name has at most {MAX_NAME_LENGTH} characters, got {len(name)}"
+        )
     if not NAME_PATTERN.fullmatch(name):
         raise table.error(
             "name",
@@ -52,7 +68,7 @@ def _reduced_model(table: Table) -> tuple[int, bool] | None:
     return table.integer("modes", 3, minimum=1, maximum=6), table.boolean("stiffening", False)
 
 
-def _beam(table: Table, seen: set[str]) -> Beam:
+def _beam(table: Table, seen: set[str], formulation: FormulationSource | None = None) -> Beam:
     name = read_name(table, seen, "beam")
     start, end = table.vector("start", unit="m"), table.vector("end", unit="m")
     length = math.hypot(end[0] - start[0], end[1] - start[1])
@@ -65,6 +81,7 @@ def _beam(table: Table, seen: set[str]) -> Beam:
         "area": table.number("area", positive=True, unit="m^2"),
         "second_moment": table.number("second_moment", positive=True, unit="m^4"),
         "damping": read_damping(table),
+        "parameters": read_parameters(table, formulation),
     }
     try:
         return Beam(name, start, end, **values)
@@ -133,7 +150,7 @@ def _rotation(table: Table) -> Profile:
     return Rotation(profile, omega, ramp)
 
 
-def _joint(table: Table, model: Model) -> Joint:
+def _joint(table: Table, model: Model, names: set[str]) -> Joint:
     kind = table.choice("type", JOINT_TYPES, what="joint type")
     direction = None
     if kind == "slider":
@@ -176,8 +193,9 @@ def _joint(table: Table, model: Model) -> Joint:
                 "rotation", f"only a clamp can have a prescribed rotation, not a {kind}"
             )
         rotation = _rotation(table.table("rotation", "joints.rotation"))
+    name = read_name(table, names, "joint") if table.has("name") else None
     try:
-        return Joint(kind, a, other, rotation, direction)
+        return Joint(kind, a, other, rotation, direction, name)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 
@@ -214,11 +232,13 @@ def _load(table: Table, model: Model) -> Load:
 
 def read_model(root: Table) -> Model:
     section = root.table("model", "model")
+    source = read_formulation(section)  # a user formulation file, or None
     try:
         formulation = Formulation(
             section.choice("axial", AXIAL_MODELS, "green-lagrange", "axial model"),
             section.choice("bending", BENDING_MODELS, "exact", "bending model"),
             section.choice("quadrature", QUADRATURES, "full", "quadrature"),
+            file=None if source is None else str(source.path),
         )
     except ValueError as error:
         raise SceneError(root.file, "model", str(error)) from None
@@ -226,9 +246,10 @@ def read_model(root: Table) -> Model:
     model.mass_damping = section.number("mass_damping", 0.0, minimum=0.0, unit="1/s")
     names: set[str] = set()
     for table in root.tables("beams", "beams", required=True):
-        model.add_beam(_beam(table, names))
+        model.add_beam(_beam(table, names, source))
+    joint_names: set[str] = set()
     for table in root.tables("joints", "joints"):
-        model.add_joint(_joint(table, model))
+        model.add_joint(_joint(table, model, joint_names))
     for table in root.tables("loads", "loads"):
         model.add_load(_load(table, model))
     read_masses(root, model, set(), parse_point, read_name)

@@ -21,12 +21,13 @@ from typing import TYPE_CHECKING, Any
 from ...core.errors import ModelError, OptionError
 from ...core.model import Model
 from ...core.probes import Probe
+from ...kernels import read_source
 from ...solvers.settings import OPTIONS_OF_ANALYSIS, AnalysisOptions, DynamicOptions
 from .build import read_floating_frame, read_model, read_probe
 from .errors import SceneError
 from .machines import check_static
 from .overrides import apply_override
-from .schema import ANALYSES, BACKENDS, scene_fields
+from .schema import ANALYSES, BACKENDS, COLOR_BY, scene_fields
 from .tables import Table
 
 if TYPE_CHECKING:  # the runtime's heavier modules load only when a system is built
@@ -42,6 +43,10 @@ class OutputSettings:
     animate: bool = False
     snapshots: int = 6
     frames: int = 100
+    fields: bool = True  # the section fields along the beams in result.npz
+    vtk: bool = False  # a ParaView time series in vtk/
+    scale: float = 1.0  # deformation magnification of shapes.png and the animation
+    color_by: str = "time"  # shapes.png: instants by time, or beams by a field
 
 
 @dataclass
@@ -119,6 +124,10 @@ def _output(root: Table) -> OutputSettings:
         animate=o.boolean("animate", d.animate),
         snapshots=o.integer("snapshots", d.snapshots, minimum=1, maximum=50),
         frames=o.integer("frames", d.frames, minimum=2, maximum=2000),
+        fields=o.boolean("fields", d.fields),
+        vtk=o.boolean("vtk", d.vtk),
+        scale=o.number("scale", d.scale, positive=True),
+        color_by=o.choice("color_by", COLOR_BY, d.color_by, "colouring"),
     )
 
 
@@ -164,6 +173,8 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
     canonical = json.dumps(
         data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, default=str
     )
+    if model.formulation.file is not None:  # the scene's hash covers its formulation's content
+        canonical += "|formulation:" + read_source(model.formulation.file).sha256
     return Scene(
         Path(file),
         " ".join(title.split()),
@@ -179,14 +190,46 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
     )
 
 
+MAX_DEPTH = 32  # nested arrays and tables: any real scene needs fewer than 6
+
+
+def _depth(text: str) -> int:
+    """The deepest nesting of brackets and braces outside strings and comments (a quick
+    upper bound that keeps pathological TOML away from the recursive parser)."""
+    depth = deepest = 0
+    quote = ""
+    comment = False
+    for c in text:
+        if comment:
+            comment = c != "\n"
+        elif quote:
+            quote = "" if c == quote else quote
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            comment = True
+        elif c in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in "]}":
+            depth -= 1
+    return deepest
+
+
 def parse_scene(
     text: str, file: str | Path = "<scene>", overrides: tuple[str, ...] | list[str] = ()
 ) -> Scene:
     """Parse TOML text, apply --set overrides and validate; raises SceneError."""
+    if _depth(text) > MAX_DEPTH:
+        raise SceneError(
+            file, "", f"arrays and tables are nested more than {MAX_DEPTH} levels deep"
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise syntax_error(str(file), text, error) from None
+    except RecursionError:
+        raise SceneError(file, "", "arrays and tables are nested too deeply") from None
     for assignment in overrides:
         apply_override(data, assignment, file)
     return scene_from_data(data, file)
@@ -195,7 +238,7 @@ def parse_scene(
 def load_scene(path: str | Path, overrides: tuple[str, ...] | list[str] = ()) -> Scene:
     """Read, parse and validate a scene file; raises SceneError."""
     try:
-        text = Path(path).read_bytes().decode("utf-8")
+        text = Path(path).read_bytes().decode("utf-8-sig")  # a byte-order mark is no error
     except UnicodeDecodeError as error:
         raise SceneError(
             path, "", f"not UTF-8 text ({error.reason} at byte {error.start})"
@@ -229,7 +272,9 @@ def build_system(scene: Scene, backend: str | None = None) -> System:
     try:
         system = System(scene.model, backend)
     except KernelUnavailable as error:
-        key = "solver.backend" if error.setting == "backend" else "model"
+        key = {"backend": "solver.backend", "formulation_file": "model.formulation"}.get(
+            error.setting, "model"
+        )
         raise SceneError(scene.path, key, str(error)) from None
     except ModelError as error:
         raise SceneError(scene.path, scene_key(scene, error.subject), str(error)) from None

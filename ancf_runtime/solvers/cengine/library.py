@@ -29,7 +29,9 @@ from ..settings import DynamicOptions
 from . import machines
 
 #: The stepper ABI, defined here only: the C headers take it as -DANCF_STEPPER_ABI.
-STEPPER_ABI_VERSION = 3
+#: 3: create() takes the extra per-element inputs; 4: time profiles and the machines
+#: (create() takes profiles, kernels and machine_data; run() returns the dissipated work).
+STEPPER_ABI_VERSION = 4
 #: The hand-written C of the engine (stepper_core.h and the headers it includes).
 CENGINE_DIR = Path(__file__).resolve().parent
 STEPPER_CFLAGS = (*compiler.CFLAGS, f"-DANCF_STEPPER_ABI={STEPPER_ABI_VERSION}")
@@ -58,12 +60,19 @@ class Library:
         return self.layout[group].index(name)
 
 
+def build_stepper(source: Path, compile: bool = True) -> Path:
+    """The compiled library of a stepper source, from the kernel cache, compiled if absent
+    (compile=False: only its path in the cache); raises compiler.CompilerUnavailable."""
+    # the stepper includes stepper_core.h from CENGINE_DIR
+    build = compiler.compile_library if compile else compiler.library_path
+    return build(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
+
+
 @cache
 def _compiled(source: Path) -> ctypes.CDLL | str:
     """The loaded library, or why it does not compile (remembered: no retry per run)."""
-    try:  # the stepper includes stepper_core.h from CENGINE_DIR
-        path = compiler.compile_library(source, STEPPER_CFLAGS, include_dir=CENGINE_DIR)
-        return ctypes.CDLL(str(path))
+    try:
+        return ctypes.CDLL(str(build_stepper(source)))
     except (compiler.CompilerUnavailable, OSError) as error:
         return f"the C stepper {source.name} is unavailable: {error}"
 
@@ -87,7 +96,7 @@ def _load(source: Path) -> Library:
         for key, values in (part.split("=") for part in layout_fn().decode().split(";"))
     }
     create = getattr(library, f"{prefix}create")
-    create.argtypes = [ctypes.c_void_p] * 17 + [ctypes.POINTER(ctypes.c_void_p)]
+    create.argtypes = [ctypes.c_void_p] * 18 + [ctypes.POINTER(ctypes.c_void_p)]
     create.restype = ctypes.c_int
     run = getattr(library, f"{prefix}run")
     run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]
@@ -128,7 +137,8 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
     if options.integrator not in ("generalized-alpha", "energy-conserving", "rk4"):
         return None, f"integrator {options.integrator!r} has no C stepper"
     if system.backend != "c":
-        return None, "the element kernels run on the NumPy backend (no C compiler)"
+        reason = system.common.numpy_reason or "the NumPy backend runs"
+        return None, f"the element kernels run on NumPy ({reason})"
     if len(system.groups) != 1:
         return None, (
             f"the beams use {len(system.groups)} element formulations; a C stepper holds one"

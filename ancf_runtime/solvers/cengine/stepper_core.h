@@ -15,8 +15,10 @@
  *   const char *<prefix>layout(void)   names of the config, params and stats arrays and of
  *                                      the integrator, reason and status codes (stepper_layout.h)
  *   int  <prefix>create(config, params, map, offset, length, youngs_modulus, area,
- *                       second_moment, mass, applied, profiles, q0, v0, mode, error_scale,
- *                       kernels, machine_data, &handle)
+ *                       second_moment, extra, mass, applied, profiles, q0, v0, mode,
+ *                       error_scale, kernels, machine_data, &handle)
+ *                                      extra: elements x config[extras] (stepper_model.h);
+ *                                      kernels, machine_data: stepper_machines.h
  *   int  <prefix>run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
  *                    work_out, dissipated_out, stats)
  *   void <prefix>state(handle, q, v)    the last accepted state
@@ -71,8 +73,9 @@ static void stepper_destroy(void *handle)
 static int stepper_create(const int64_t *config, const double *params, const int64_t *map,
                           const double *offset, const double *length,
                           const double *youngs_modulus, const double *area,
-                          const double *second_moment, const double *element_mass,
-                          const double *applied, const double *profiles, const double *q0,
+                          const double *second_moment, const double *extra,
+                          const double *element_mass, const double *applied,
+                          const double *profiles, const double *q0,
                           const double *v0, const double *mode, const double *error_scale,
                           const int64_t *kernels, const double *machine_data, void **handle)
 {
@@ -113,7 +116,7 @@ static int stepper_create(const int64_t *config, const double *params, const int
     int singular = 0;
     if (!missing) {
         s->model = model_create(s, config, params, map, offset, length, youngs_modulus, area,
-                                second_moment, element_mass, applied, profiles, kernels,
+                                second_moment, extra, element_mass, applied, profiles, kernels,
                                 machine_data, &singular);
         missing = !s->model;
     }
@@ -170,13 +173,14 @@ const char *ANCF_EXPORT(layout)(void)
 int ANCF_EXPORT(create)(const int64_t *config, const double *params, const int64_t *map,
                         const double *offset, const double *length,
                         const double *youngs_modulus, const double *area,
-                        const double *second_moment, const double *element_mass,
-                        const double *applied, const double *profiles, const double *q0,
-                        const double *v0, const double *mode, const double *error_scale,
-                        const int64_t *kernels, const double *machine_data, void **handle)
+                        const double *second_moment, const double *extra,
+                        const double *element_mass, const double *applied,
+                        const double *profiles, const double *q0, const double *v0,
+                        const double *mode, const double *error_scale, const int64_t *kernels,
+                        const double *machine_data, void **handle)
 {
     return stepper_create(config, params, map, offset, length, youngs_modulus, area,
-                          second_moment, element_mass, applied, profiles, q0, v0, mode,
+                          second_moment, extra, element_mass, applied, profiles, q0, v0, mode,
                           error_scale, kernels, machine_data, handle);
 }
 

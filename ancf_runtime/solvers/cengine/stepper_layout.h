@@ -30,6 +30,7 @@
     NEXT(ORDER, "order")                    /* the controller's exponent 1/(order + 1) */   \
     NEXT(REGROW_AFTER, "regrow_after")      /* fixed steps: successes before doubling */    \
     NEXT(EVEN_SPLIT, "even_split")          /* steps before a sample split evenly */        \
+    NEXT(EXTRAS, "extras")                  /* per-element extra kernel inputs (extra[]) */ \
     NEXT(PROFILE_VALUES, "profile_values")  /* length of the profiles array */              \
     NEXT(MACHINES, "machines")              /* 1: the machines of stepper_machines.h */     \
     NEXT(DAMPED, "damped")                  /* 1: Kelvin-Voigt damping of the elements */   \
