@@ -81,6 +81,58 @@ def test_rk4_with_damping_and_loads_matches() -> None:
     assert np.abs(c.q - python.q).max() < 1e-9 * np.abs(python.q).max()
 
 
+def motor_model() -> tuple[System, Beam]:
+    """Three links under gravity: a ground servo on a rest-to-rest move, a servo between the
+    first and the third link (elements apart, so the band widens) on a harmonic, a torque
+    motor between the second and third on a table, and one on the ground on a ramp."""
+    model = Model(gravity=(0.0, -9.81))
+    material = cases.PAPER.stiffer(0.1)
+    links = [
+        model.add_beam(Beam(name, (x, 0.0), (x + 0.5, 0.0), 2, **material.params()))
+        for name, x in (("a", 0.0), ("b", 0.5), ("c", 1.0))
+    ]
+    a, b, c = links
+    model.add_joint(Joint("pin", a.start_point))
+    model.add_joint(Joint("revolute", a.end_point, b.start_point))
+    model.add_joint(Joint("revolute", b.end_point, c.start_point))
+    model.add_motor(
+        Motor("shoulder", a.start_point, angle=RestToRest(0.5, 0.2), stiffness=300.0, damping=5.0)
+    )
+    model.add_motor(
+        Motor(
+            "span",
+            c.at(0.25),
+            a.at(0.25),
+            angle=Harmonic(3.0, 0.2),
+            stiffness=40.0,
+            damping=0.5,
+        )
+    )
+    model.add_motor(Motor("elbow", c.start_point, b.end_point, torque=Table(((0, 0), (0.1, 2.0)))))
+    model.add_motor(Motor("hub", b.at(0.25), torque=SpinUp(5.0, 0.1)))
+    return System(model), c
+
+
+@pytest.mark.parametrize("integrator", ["generalized-alpha", "energy-conserving"])
+def test_the_c_engine_runs_motors_and_servos_as_the_python_loop(integrator) -> None:
+    """0.25 s with servos on the ground and between links, torque motors on the ground and
+    between links (every profile's value and rate in C): the same steps and iterations,
+    states within 1e-11 of max |q|, the same external and dissipated work."""
+    system, c_link = motor_model()
+    assert library.plan(system, DynamicOptions(integrator=integrator))[1] == ""
+    options = {"integrator": integrator, "time_step": 2e-3, "end_time": 0.25}
+    probes = (Probe("tip", "position", c_link.end_point),)
+    python = run_dynamic(system, DynamicOptions(engine="python", **options), probes)
+    c = run_dynamic(system, DynamicOptions(engine="c", **options), probes)
+    assert python.ok and c.ok and c.extra["engine"] == "c"
+    assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
+    assert np.abs(c.q - python.q).max() < 1e-11 * np.abs(python.q).max()
+    scale = np.abs(python.energy["external"]).max()
+    for name in ("external", "dissipated", "total"):
+        assert np.abs(c.energy[name] - python.energy[name]).max() < 1e-11 * scale
+    assert python.energy["dissipated"][-1] > 0 and scale > 0.1
+
+
 def test_what_runs_in_the_python_loop_says_why() -> None:
     system, _ = machine_model()
     rk4 = DynamicOptions(integrator="rk4")
@@ -90,8 +142,7 @@ def test_what_runs_in_the_python_loop_says_why() -> None:
     model = Model()
     beam = model.add_beam(cases.PAPER.beam("arm", (0.0, 0.0), (1.0, 0.0), 2))
     model.add_joint(Joint("pin", beam.start_point))
-    model.add_motor(Motor("hub", beam.start_point, torque=1.0))
-    assert (
-        library.plan(System(model), DynamicOptions())[1]
-        == "motors and servos are not in the C stepper"
+    model.add_motor(Motor("hub", beam.start_point, torque=lambda t: t))
+    assert library.plan(System(model), DynamicOptions())[1] == (
+        "a time profile is a Python callable, which the C engine cannot call"
     )

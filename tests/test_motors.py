@@ -117,7 +117,7 @@ def test_servos_track_rest_to_rest_moves_and_the_energy_balance_closes() -> None
         Probe("torque", "motor_torque", None, motor="elbow"),
     )
     system = System(model)
-    assert library.plan(system, DynamicOptions())[1] == "motors and servos are not in the C stepper"
+    assert library.plan(system, DynamicOptions())[1] == ""  # the C engine runs it
     result = run_dynamic(system, DynamicOptions(time_step=5e-3, end_time=0.8), probes)
     assert result.ok
     assert result.probes["shoulder"][-1, 0] == pytest.approx(0.8, abs=0.008)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from ..core.model import Rotation
 from ..solvers.stability import CENTRAL_DIFFERENCE_STABILITY, RK4_STABILITY, reference_limit
 
 if TYPE_CHECKING:
@@ -14,6 +15,13 @@ if TYPE_CHECKING:
 
 def _fmt_point(point) -> str:
     return f"{point.beam}@{point.arc_length:g} m"
+
+
+def _rotation_text(rotation) -> str:
+    """A driven clamp's angle: the rate form in rad/s, else its profile (rad)."""
+    if isinstance(rotation, Rotation):
+        return f"{rotation.profile} {rotation.angular_velocity:g} rad/s"
+    return f"{rotation.describe()} (rad)"
 
 
 def describe(scene: Scene, system: System) -> list[str]:
@@ -42,16 +50,15 @@ def describe(scene: Scene, system: System) -> list[str]:
     lines += [
         f"joint {name}: {j.type} at "
         + ", ".join(_fmt_point(p) for p in (j.at, j.other) if p)
-        + (
-            f", rotation {j.rotation.profile} {j.rotation.angular_velocity:g} rad/s"
-            if j.rotation
-            else ""
-        )
+        + (f", rotation {_rotation_text(j.rotation)}" if j.rotation else "")
         for name, j in zip(model.joint_names(), model.joints, strict=True)
     ] or ["joints: none"]
     lines += [_load_line(ld) for ld in model.loads]
     lines += _machine_lines(model)
-    lines += [f"probe {p.name}: {p.type} at {p.where}" for p in scene.probes]
+    lines += [
+        f"probe {p.name}: {p.type} at {p.where}" + (" m" if p.at is not None else "")
+        for p in scene.probes
+    ]
     joints = len(model.joints)
     lines.append(
         f"constraints: {system.n_full - system.n} equations from {joints} joint{'s' * (joints != 1)}"

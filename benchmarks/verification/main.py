@@ -25,6 +25,7 @@ from ..machine import git_state
 from .convergence import section_elastica, section_locking, section_modes, section_rollup
 from .failures import section_failure, section_findings
 from .hard_cases import section_berzeri, section_long, section_stiff
+from .machines import section_machines
 from .paper import section_paper, section_paper_energy
 from .rotation import section_spin_up, section_whirling
 from .section import Context, Section
@@ -45,11 +46,13 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
     "locking": section_locking,
     "whirl": section_whirling,
     "failure": section_failure,
+    "machines": section_machines,
     "findings": section_findings,
 }
 # Longest first, so that the workers finish together.
 COST_ORDER = (
     "energy",
+    "machines",
     "spin",
     "stiff",
     "order",
@@ -69,6 +72,7 @@ PART_TITLES = {
     "paper": "## 1. The paper reproduced",
     "elastica": "## 2. Convergence against references no one here computed",
     "stiff": "## 3. Hard cases: numerical stability",
+    "machines": "## 5. Machines against closed forms",
     "findings": "## Findings about the runtime",
 }
 
@@ -113,6 +117,34 @@ def header(
     )
 
 
+def splice(text: str, sections: dict[str, Section]) -> str:
+    """The report text with these sections replaced (a section runs from its ### heading to the
+    next ## or ### heading), or added before the findings with their part title."""
+    lines = text.split("\n")
+    for key, section in sections.items():
+        stamp = (
+            f"*Regenerated on {datetime.date.today().isoformat()} at commit {git_state(' with uncommitted changes')} "
+            f"by `python benchmarks/report.py --only {key} --splice` in {section.wall_time:.0f} s; the "
+            "other sections come from the run the header names.*"
+        )
+        body = section.markdown().split("\n")
+        body = [body[0], "", stamp, *body[1:]]
+        heading = body[0]
+        if heading in lines:
+            first = lines.index(heading)
+            last = next(
+                (i for i in range(first + 1, len(lines)) if lines[i].startswith(("## ", "### "))),
+                len(lines),
+            )
+            lines[first:last] = body
+            continue
+        anchor = PART_TITLES["findings"]
+        where = lines.index(anchor) if anchor in lines else len(lines)
+        part = [PART_TITLES[key], ""] if key in PART_TITLES else []
+        lines[where:where] = [*part, *body]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -125,7 +157,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--only", nargs="+", choices=sorted(SECTIONS), help="run only these sections"
     )
+    parser.add_argument(
+        "--splice",
+        action="store_true",
+        help="with --only: replace (or add) those sections in the existing report.md, keep the rest",
+    )
     args = parser.parse_args(argv)
+    if args.splice and not args.only:
+        parser.error("--splice needs --only")
     out = args.out or REPO_ROOT / ("out/report-quick" if args.quick else "docs")
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
@@ -139,6 +178,11 @@ def main(argv: list[str] | None = None) -> int:
         done = {k: run_section(k, args.quick, str(figures)) for k in keys}
     total = time.perf_counter() - start
     ordered = {k: done[k] for k in SECTIONS if k in done}
+    if args.splice:
+        report = out / "report.md"
+        report.write_text(splice(report.read_text(), ordered))
+        print(f"spliced {', '.join(ordered)} into {report} in {total:.0f} s", flush=True)
+        return 0
     parts = [header(args.quick, args.jobs, total, ordered, (load_start, os.getloadavg()[0]))]
     for key, section in ordered.items():
         if key in PART_TITLES:

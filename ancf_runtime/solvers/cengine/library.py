@@ -172,6 +172,10 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         valid, element_map, system.n
     ).min(axis=1)
     bandwidth = int(max(spread.max(initial=0), 0))
+    for rows in machines.coupled_rows(system, full_map):
+        rows = rows[rows >= 0]
+        if len(rows):
+            bandwidth = max(bandwidth, int(rows.max() - rows.min()))
     offset = system.P @ system.constraint_rhs(0.0)[0]
     return Plan(library, full_map, offset, bandwidth), ""
 

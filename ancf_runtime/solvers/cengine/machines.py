@@ -1,8 +1,8 @@
 """The C engine's share of the machines: which qualify, and their arrays for create().
 
 Point loads (forces and global distributed loads) carry a time profile each (profiles.h);
-damping, bodies, follower and local distributed loads are records in machine_data with the
-addresses of their generated kernels (stepper_machines.h). Servos and torque motors, Python
+damping, bodies, follower and local distributed loads, torque motors and servos are records
+in machine_data with the addresses of their generated kernels (stepper_machines.h). Python
 callables as profiles, and RK4 with bodies (its stability estimate weighs with the beams'
 mass) run in the Python loop; :func:`unsupported` says why.
 """
@@ -39,10 +39,9 @@ def unsupported(system: System, integrator: str) -> str:
         return "a time profile is a Python callable, which the C engine cannot call"
     if machines is None:
         return ""
-    if machines.motors is not None:
-        return "motors and servos are not in the C stepper"
     damping = machines.damping
     modules = [machines.kernels, *(m for m, _ in (damping.groups if damping else ()))]
+    modules.append(system.common)
     if any(module.backend != "c" for module in modules):
         return "the machine kernels run on the NumPy backend (no C compiler)"
     if machines.bodies is not None and integrator == "rk4":
@@ -99,7 +98,17 @@ class Packer:
         machines = system.machines
         kernels = np.zeros(len(self.layout["kernels"]), dtype=np.int64)
         config = dict.fromkeys(
-            ("machines", "damped", "followers", "line_elements", "bodies", "rigid"), 0
+            (
+                "machines",
+                "damped",
+                "followers",
+                "line_elements",
+                "bodies",
+                "rigid",
+                "moments",
+                "servos",
+            ),
+            0,
         )
         if machines is None:
             return config, kernels, np.zeros(1)
@@ -119,8 +128,13 @@ class Packer:
             "body_inertia",
             "body_gravity",
             "body_energy",
+            "servo",
+            "servo_ground",
         ):
             kernels[self.layout["kernels"].index(name)] = _address(machines.kernels.kernels[name])
+        kernels[self.layout["kernels"].index("point_moment")] = _address(
+            system.common.kernels["point_moment"]
+        )
         lines = machines.line_loads
         if lines is not None:
             part = lines.followers
@@ -165,11 +179,50 @@ class Packer:
                 )
                 for b in range(bodies.count)
             ]
+        motors = machines.motors
+        if motors is not None:
+            config["moments"] = len(motors.moment_motor)
+            data += [
+                self._record(
+                    "moment",
+                    element=motors.moment_elements[k],
+                    position=motors.moment_positions[k],
+                    sign=motors.moment_signs[k],
+                    profile=self.profile(motors.motors[i].torque),
+                )
+                for k, i in enumerate(motors.moment_motor)
+            ]
+            for servos in (motors.pairs, motors.grounded):  # the Python loop's order
+                pair = servos is motors.pairs
+                for k, i in enumerate(servos.indices):
+                    config["servos"] += 1
+                    data.append(
+                        self._record(
+                            "servo",
+                            element_a=servos.elements[0][k] if pair else -1,
+                            position_a=servos.position[0][k] if pair else 0.0,
+                            element_b=servos.elements[-1][k],
+                            position_b=servos.position[-1][k],
+                            stiffness=servos.stiffness[k],
+                            damping=servos.damping[k],
+                            reference=servos.reference[k],
+                            profile=self.profile(motors.motors[i].angle),
+                        )
+                    )
         return config, kernels, np.ascontiguousarray(np.concatenate(data), dtype=float)
 
     def _record(self, group: str, **values: float) -> np.ndarray:
         fields = self.layout[group]
         return np.array([float(values[name]) for name in fields])
+
+
+def coupled_rows(system: System, full_map: np.ndarray) -> list[np.ndarray]:
+    """The reduced rows that one machine couples beyond an element: each servo between two
+    points (its two elements), for the band of the C engine's matrices."""
+    motors = None if system.machines is None else system.machines.motors
+    if motors is None or not motors.pairs.indices:
+        return []
+    return list(full_map[motors.pair_dofs])
 
 
 def _address(kernel) -> int:

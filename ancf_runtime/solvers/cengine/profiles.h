@@ -77,10 +77,62 @@ static double profile_value(const double *profiles, const double *record, double
     }
 }
 
+/* The rate dp/dt at time t (ancf_runtime/core/profiles.py's evaluate()[1]). */
+static double profile_rate(const double *profiles, const double *record, double t)
+{
+    const double a = record[PROFILE_A], b = record[PROFILE_B];
+    const double c = record[PROFILE_C];
+    const double two_pi = 6.283185307179586;
+    switch ((int)record[PROFILE_KIND]) {
+    case PROFILE_KIND_RAMP:
+        return (a <= 0.0 || t >= a || t <= 0.0) ? 0.0 : b / a;
+    case PROFILE_KIND_SPIN_UP: {
+        if (b <= 0.0 || t >= b) {
+            return a;
+        }
+        const double k = two_pi / b;
+        return (a / b) * (t - sin(k * t) / k);
+    }
+    case PROFILE_KIND_HARMONIC: {
+        const double omega = two_pi * a;
+        return b * omega * cos(omega * t + c);
+    }
+    case PROFILE_KIND_REST_TO_REST: {
+        const double u = (t - c) / b;
+        return (u <= 0.0 || u >= 1.0) ? 0.0 : a / b * (1 - cos(two_pi * u));
+    }
+    case PROFILE_KIND_TABLE: {
+        const double *points = profiles + (int64_t)record[PROFILE_OFFSET];
+        const int64_t count = (int64_t)record[PROFILE_COUNT];
+        if (t <= points[0] || t >= points[2 * (count - 1)]) {
+            return 0.0;
+        }
+        int64_t k = 0, high = count - 1;
+        while (high - k > 1) {
+            const int64_t middle = (k + high) / 2;
+            if (points[2 * middle] <= t) {
+                k = middle;
+            } else {
+                high = middle;
+            }
+        }
+        return (points[2 * k + 3] - points[2 * k + 1]) / (points[2 * k + 2] - points[2 * k]);
+    }
+    default: /* constant, none */
+        return 0.0;
+    }
+}
+
 /* The value of profile number `index` (its record in the profiles array). */
 static double profile_at(const double *profiles, int64_t index, double t)
 {
     return profile_value(profiles, profiles + index * PROFILE_RECORD, t);
+}
+
+/* The rate of profile number `index`. */
+static double profile_rate_at(const double *profiles, int64_t index, double t)
+{
+    return profile_rate(profiles, profiles + index * PROFILE_RECORD, t);
 }
 
 #endif /* ANCF_PROFILES_H */

@@ -38,7 +38,9 @@
     NEXT(LINE_ELEMENTS, "line_elements")    /* elements under local distributed loads */    \
     NEXT(BODIES, "bodies")                  /* rigid bodies and point masses */             \
     NEXT(RIGID, "rigid")                    /* 1: a body's inertia depends on q */          \
-    NEXT(MIDPOINT_WORK, "midpoint_work")    /* 1: damping work at the step midpoint */
+    NEXT(MIDPOINT_WORK, "midpoint_work")    /* 1: damping work at the step midpoint */      \
+    NEXT(MOMENTS, "moments")                /* moments of torque motors */                  \
+    NEXT(SERVOS, "servos")                  /* servos (on the ground or between points) */
 
 /* Real parameters, in the order of the create() array. */
 #define ANCF_PARAMS(FIRST, NEXT)                                                            \
@@ -149,7 +151,10 @@
     NEXT(DISTRIBUTED_LOCAL_FORCE, "distributed_local_force")                                \
     NEXT(BODY_INERTIA, "body_inertia")                                                      \
     NEXT(BODY_GRAVITY, "body_gravity")                                                      \
-    NEXT(BODY_ENERGY, "body_energy")
+    NEXT(BODY_ENERGY, "body_energy")                                                        \
+    NEXT(POINT_MOMENT, "point_moment")      /* element_common: a torque motor's moment */   \
+    NEXT(SERVO, "servo")                    /* element_machines: a servo between points */  \
+    NEXT(SERVO_GROUND, "servo_ground")      /* and one on the ground */
 
 #define ANCF_FOLLOWER(FIRST, NEXT)                                                          \
     FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(FORCE_T, "force_t")           \
@@ -162,6 +167,19 @@
 #define ANCF_BODY(FIRST, NEXT)                                                              \
     FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(MASS, "mass")                 \
     NEXT(INERTIA, "inertia") NEXT(OFFSET_T, "offset_t") NEXT(OFFSET_N, "offset_n")
+
+/* A torque motor's moment at one of its points: sign x the torque profile's value. */
+#define ANCF_MOMENT(FIRST, NEXT)                                                            \
+    FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(SIGN, "sign")                 \
+    NEXT(PROFILE, "profile")
+
+/* A servo: its base point a (element_a < 0: the ground) and its point b, the stiffness and
+ * damping, the reference relative angle phi_0 and the angle profile. */
+#define ANCF_SERVO(FIRST, NEXT)                                                             \
+    FIRST(ELEMENT_A, "element_a") NEXT(POSITION_A, "position_a")                            \
+    NEXT(ELEMENT_B, "element_b") NEXT(POSITION_B, "position_b")                             \
+    NEXT(STIFFNESS, "stiffness") NEXT(DAMPING, "damping") NEXT(REFERENCE, "reference")      \
+    NEXT(PROFILE, "profile")
 
 /* A time profile's record in the profiles array (profiles.h); a table's points follow the
  * records, its record holds their offset and count. */
@@ -202,6 +220,8 @@ enum status { ANCF_STATUS(ANCF_STATUS_ENUMERATOR, ANCF_STATUS_ENUMERATOR) STATUS
 #define ANCF_FOLLOWER_ENUMERATOR(NAME, STRING) FOLLOWER_##NAME,
 #define ANCF_LINE_ENUMERATOR(NAME, STRING) LINE_##NAME,
 #define ANCF_BODY_ENUMERATOR(NAME, STRING) BODY_##NAME,
+#define ANCF_MOMENT_ENUMERATOR(NAME, STRING) MOMENT_##NAME,
+#define ANCF_SERVO_ENUMERATOR(NAME, STRING) SERVO_##NAME,
 #define ANCF_PROFILE_ENUMERATOR(NAME, STRING) PROFILE_##NAME,
 #define ANCF_PROFILE_KIND_ENUMERATOR(NAME, STRING) PROFILE_KIND_##NAME,
 
@@ -211,6 +231,8 @@ enum follower_field {
 };
 enum line_field { ANCF_LINE(ANCF_LINE_ENUMERATOR, ANCF_LINE_ENUMERATOR) LINE_RECORD };
 enum body_field { ANCF_BODY(ANCF_BODY_ENUMERATOR, ANCF_BODY_ENUMERATOR) BODY_RECORD };
+enum moment_field { ANCF_MOMENT(ANCF_MOMENT_ENUMERATOR, ANCF_MOMENT_ENUMERATOR) MOMENT_RECORD };
+enum servo_field { ANCF_SERVO(ANCF_SERVO_ENUMERATOR, ANCF_SERVO_ENUMERATOR) SERVO_RECORD };
 enum profile_field { ANCF_PROFILE(ANCF_PROFILE_ENUMERATOR, ANCF_PROFILE_ENUMERATOR) PROFILE_RECORD };
 enum profile_kind {
     ANCF_PROFILE_KINDS(ANCF_PROFILE_KIND_ENUMERATOR, ANCF_PROFILE_KIND_ENUMERATOR)
@@ -234,6 +256,8 @@ static const char LAYOUT[] =
     ";follower" ANCF_FOLLOWER(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";line" ANCF_LINE(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";body" ANCF_BODY(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";moment" ANCF_MOMENT(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";servo" ANCF_SERVO(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";profile" ANCF_PROFILE(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";profile_kinds" ANCF_PROFILE_KINDS(ANCF_FIRST_NAME, ANCF_NEXT_NAME);
 

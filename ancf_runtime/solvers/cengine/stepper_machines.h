@@ -9,12 +9,14 @@
  *                           the bodies' gravity: part of f(q, t)
  *   machines_dynamic        Kelvin-Voigt and mass-proportional damping and the bodies'
  *                           inertia: added to M a + f, with c_a, c_v, c_q blocks
- * Global distributed loads are constant vectors with profiles, among the point loads.
- * Servos and torque motors are not here: a model with them runs in the Python loop.
+ * Global distributed loads are constant vectors with profiles, among the point loads. Torque
+ * motors are concentrated moments (the common point_moment kernel) in the configuration
+ * forces; a servo's spring is there too, its damper with the dynamic forces (core/motors.py).
  *
  * machine_data holds, in order: the axial and the bending retardation time of every element
  * (2 ne), then FOLLOWER_RECORD doubles per follower, LINE_RECORD per element under a local
- * distributed load and BODY_RECORD per body (the X-macros of stepper_layout.h).
+ * distributed load, BODY_RECORD per body, MOMENT_RECORD per torque motor moment and
+ * SERVO_RECORD per servo (the X-macros of stepper_layout.h).
  */
 #ifndef ANCF_STEPPER_MACHINES_H
 #define ANCF_STEPPER_MACHINES_H
@@ -55,9 +57,28 @@ typedef void (*energy_kernel)(int64_t n, const double *e, const double *ed, cons
                               const double *offset_t, const double *offset_n,
                               const double *gravity_x, const double *gravity_y, double *energy);
 
+typedef void (*moment_kernel)(int64_t n, const double *e, const double *position,
+                              const double *length, const double *moment, double *force,
+                              double *jacobian);
+typedef void (*servo_kernel)(int64_t n, const double *e_a, const double *ed_a,
+                             const double *position_a, const double *length_a, const double *e_b,
+                             const double *ed_b, const double *position_b, const double *length_b,
+                             const double *stiffness, const double *damping, const double *angle,
+                             const double *rate, double *force, double *state,
+                             double *velocity_jacobian, double *jacobian);
+typedef void (*servo_ground_kernel)(int64_t n, const double *e_b, const double *ed_b,
+                                    const double *position_b, const double *length_b,
+                                    const double *stiffness, const double *damping,
+                                    const double *angle, const double *rate, double *force,
+                                    double *state, double *velocity_jacobian, double *jacobian);
+
 typedef struct Machines {
-    int damped, rigid, midpoint_work;
-    int64_t followers, line_elements, bodies;
+    int damped, rigid, midpoint_work, servo_dampers;
+    int64_t followers, line_elements, bodies, moments, servos;
+    moment_kernel moment;
+    servo_kernel servo;
+    servo_ground_kernel servo_ground;
+    double *moment_data, *servo_data;     /* records */
     damping_kernel damping;
     follower_kernel follower;
     line_kernel line;
@@ -101,7 +122,84 @@ static void scatter_weighted(const Stepper *s, const int64_t *rows, double weigh
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* the configuration forces: follower and local distributed loads, body gravity */
+/* servos: a spring on the angle error, a damper on its rate (core/motors.py) */
+
+/* Adds a servo's part to vector (weight x its force) and, with a matrix, c_v dF/dv + c_q dF/dq
+ * over the rows of its one or two elements. spring: the spring (stiffness, no rate), else the
+ * damper (damping, the profile's rate). */
+static void servo_term(const Stepper *s, const double *record, const double *x, const double *v,
+                       double t, int spring, double weight, double c_v, double c_q, double *vector,
+                       double *matrix)
+{
+    const Model *m = s->model;
+    const Machines *ms = m->machines;
+    enum { PAIR = 2 * N_DOF };
+    const int64_t element_a = (int64_t)record[SERVO_ELEMENT_A];
+    const int64_t element_b = (int64_t)record[SERVO_ELEMENT_B];
+    const int64_t profile = (int64_t)record[SERVO_PROFILE];
+    const double stiffness = spring ? record[SERVO_STIFFNESS] : 0.0;
+    const double damping = spring ? 0.0 : record[SERVO_DAMPING];
+    const double angle = record[SERVO_REFERENCE] + profile_at(m->profiles, profile, t);
+    const double rate = spring ? 0.0 : profile_rate_at(m->profiles, profile, t);
+    double e[PAIR], ed[PAIR], force[PAIR], state[2], velocity[PAIR * PAIR], jacobian[PAIR * PAIR];
+    const int pair = element_a >= 0;
+    const int64_t size = pair ? PAIR : N_DOF;
+    const int64_t *rows[2] = {m->map + (pair ? element_a : element_b) * N_DOF,
+                              m->map + element_b * N_DOF};
+    const double *zero = ms->zero;
+    if (pair) {
+        gather(m, element_a, 1, x, e);
+        gather(m, element_b, 1, x, e + N_DOF);
+        gather_rates(m, element_a, 1, v ? v : zero, ed);
+        gather_rates(m, element_b, 1, v ? v : zero, ed + N_DOF);
+        ms->servo(1, e, ed, record + SERVO_POSITION_A, m->length + element_a, e + N_DOF,
+                  ed + N_DOF, record + SERVO_POSITION_B, m->length + element_b, &stiffness,
+                  &damping, &angle, &rate, force, state, matrix ? velocity : NULL,
+                  matrix ? jacobian : NULL);
+    } else {
+        gather(m, element_b, 1, x, e);
+        gather_rates(m, element_b, 1, v ? v : zero, ed);
+        ms->servo_ground(1, e, ed, record + SERVO_POSITION_B, m->length + element_b, &stiffness,
+                         &damping, &angle, &rate, force, state, matrix ? velocity : NULL,
+                         matrix ? jacobian : NULL);
+    }
+    const int64_t parts = pair ? 2 : 1;
+    for (int64_t p = 0; p < parts; ++p) {
+        for (int64_t d = 0; d < N_DOF; ++d) {
+            const int64_t row = rows[p][d];
+            if (row >= 0) {
+                vector[row] += weight * force[p * N_DOF + d];
+            }
+        }
+    }
+    if (!matrix) {
+        return;
+    }
+    for (int64_t p = 0; p < parts; ++p) {
+        for (int64_t d = 0; d < N_DOF; ++d) {
+            const int64_t row = rows[p][d];
+            if (row < 0) {
+                continue;
+            }
+            for (int64_t r = 0; r < parts; ++r) {
+                for (int64_t c = 0; c < N_DOF; ++c) {
+                    const int64_t col = rows[r][c];
+                    if (col >= 0) {
+                        const int64_t k = (p * N_DOF + d) * size + r * N_DOF + c;
+                        matrix[band_slot(&s->band, row, col)] +=
+                            weight * (c_v * velocity[k] + c_q * jacobian[k]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* the configuration forces: follower and local distributed loads, body gravity, torque
+ * motors and servo springs */
+
+static void machines_body_gravity(Stepper *s, const double *x, double *f, double *matrix);
 
 /* Adds to f the loads' contribution (minus their generalized forces) at x, t; with a matrix,
  * minus their Jacobians. with_gravity: the bodies' gravity too. */
@@ -130,9 +228,30 @@ static void machines_configuration(Stepper *s, const double *x, double t, int wi
         ms->line(1, e, m->length + element, &qt, &qn, force, matrix ? jacobian : NULL);
         scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
     }
-    if (!with_gravity || (ms->gravity_x == 0.0 && ms->gravity_y == 0.0)) {
-        return;
+    if (with_gravity && (ms->gravity_x != 0.0 || ms->gravity_y != 0.0)) {
+        machines_body_gravity(s, x, f, matrix);
     }
+    for (int64_t k = 0; k < ms->moments; ++k) { /* torque motors: minus their moments */
+        const double *record = ms->moment_data + k * MOMENT_RECORD;
+        const int64_t element = (int64_t)record[MOMENT_ELEMENT];
+        const double moment =
+            record[MOMENT_SIGN] * profile_at(m->profiles, (int64_t)record[MOMENT_PROFILE], t);
+        gather(m, element, 1, x, e);
+        ms->moment(1, e, record + MOMENT_POSITION, m->length + element, &moment, force,
+                   matrix ? jacobian : NULL);
+        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+    }
+    for (int64_t k = 0; k < ms->servos; ++k) {
+        servo_term(s, ms->servo_data + k * SERVO_RECORD, x, NULL, t, 1, 1.0, 0.0, 1.0, f, matrix);
+    }
+}
+
+/* Adds to f minus the bodies' gravity forces at x; with a matrix, minus their Jacobians. */
+static void machines_body_gravity(Stepper *s, const double *x, double *f, double *matrix)
+{
+    const Model *m = s->model;
+    const Machines *ms = m->machines;
+    double e[N_DOF], force[N_DOF], jacobian[N_DOF * N_DOF];
     for (int64_t k = 0; k < ms->bodies; ++k) {
         const double *record = ms->body_data + k * BODY_RECORD;
         const int64_t element = (int64_t)record[BODY_ELEMENT];
@@ -162,7 +281,8 @@ static void add_scaled_mass(const Stepper *s, double c, double *matrix)
 /* r += weight F(x, v, a, t); with coefficients (c_a, c_v, c_q), matrix += their blocks.
  * a NULL: no inertia of the bodies, only their mass damping (the damping's work). */
 static void machines_dynamic(Stepper *s, const double *x, const double *v, const double *a,
-                             const double *coefficients, double weight, double *r, double *matrix)
+                             double t, const double *coefficients, double weight, double *r,
+                             double *matrix)
 {
     const Model *m = s->model;
     const Machines *ms = m->machines;
@@ -192,6 +312,12 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
                 scatter_weighted(s, m->map + (first + b) * N_DOF, weight, force + b * N_DOF,
                                  block, 1.0, r, block_matrix);
             }
+        }
+    }
+    if (ms->servo_dampers) {
+        for (int64_t k = 0; k < ms->servos; ++k) {
+            servo_term(s, ms->servo_data + k * SERVO_RECORD, x, v, t, 0, weight, c_v, c_q, r,
+                       block_matrix);
         }
     }
     if (ms->mass_damping > 0.0) {
@@ -296,7 +422,7 @@ static void machines_energies(Stepper *s, const double *x, const double *v, doub
 static double machines_work(Stepper *s, const double *q0, double t0, const double *q1, double t1)
 {
     const Machines *ms = s->model->machines;
-    if (ms->followers == 0 && ms->line_elements == 0) {
+    if (ms->followers == 0 && ms->line_elements == 0 && ms->moments == 0 && ms->servos == 0) {
         return 0.0;
     }
     memset(ms->work, 0, (size_t)s->n * sizeof(double));
@@ -315,7 +441,7 @@ static double machines_dissipated(Stepper *s, const double *q0, const double *v0
                                   const double *q1, const double *v1, double t0, double t1)
 {
     Machines *ms = s->model->machines;
-    if (!ms->damped && ms->mass_damping <= 0.0) {
+    if (!ms->damped && ms->mass_damping <= 0.0 && !ms->servo_dampers) {
         return 0.0;
     }
     const int64_t n = s->n;
@@ -327,7 +453,7 @@ static double machines_dissipated(Stepper *s, const double *q0, const double *v0
             ms->v_mid[i] = (q1[i] - q0[i]) / h;
             force[i] = 0.0;
         }
-        machines_dynamic(s, ms->q_mid, ms->v_mid, NULL, NULL, 1.0, force, NULL);
+        machines_dynamic(s, ms->q_mid, ms->v_mid, NULL, 0.5 * (t0 + t1), NULL, 1.0, force, NULL);
         double sum = 0.0;
         for (int64_t i = 0; i < n; ++i) {
             sum += force[i] * (q1[i] - q0[i]);
@@ -338,7 +464,8 @@ static double machines_dissipated(Stepper *s, const double *q0, const double *v0
     const double *states[2][2] = {{q0, v0}, {q1, v1}};
     for (int side = 0; side < 2; ++side) {
         memset(force, 0, (size_t)n * sizeof(double));
-        machines_dynamic(s, states[side][0], states[side][1], NULL, NULL, 1.0, force, NULL);
+        machines_dynamic(s, states[side][0], states[side][1], NULL, side ? t1 : t0, NULL, 1.0,
+                         force, NULL);
         total += dot(force, states[side][1], n);
     }
     return 0.5 * h * total;
@@ -353,7 +480,7 @@ static void machines_destroy(Machines *ms)
         return;
     }
     double *vectors[] = {ms->axial_time, ms->bending_time, ms->follower_data, ms->line_data,
-                         ms->body_data, ms->total_mass, ms->total_lu, ms->q_mid, ms->v_mid,
+                         ms->body_data, ms->moment_data, ms->servo_data, ms->total_mass, ms->total_lu, ms->q_mid, ms->v_mid,
                          ms->a_mid, ms->zero, ms->work};
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
         free(vectors[k]);
@@ -387,6 +514,8 @@ static Machines *machines_create(const Stepper *s, const int64_t *config, const 
     ms->followers = config[CONFIG_FOLLOWERS];
     ms->line_elements = config[CONFIG_LINE_ELEMENTS];
     ms->bodies = config[CONFIG_BODIES];
+    ms->moments = config[CONFIG_MOMENTS];
+    ms->servos = config[CONFIG_SERVOS];
     ms->mass_damping = params[PARAM_MASS_DAMPING];
     ms->gravity_x = params[PARAM_GRAVITY_X];
     ms->gravity_y = params[PARAM_GRAVITY_Y];
@@ -396,20 +525,31 @@ static Machines *machines_create(const Stepper *s, const int64_t *config, const 
     ms->inertia = (inertia_kernel)(intptr_t)kernels[KERNEL_BODY_INERTIA];
     ms->gravity = (gravity_kernel)(intptr_t)kernels[KERNEL_BODY_GRAVITY];
     ms->energy = (energy_kernel)(intptr_t)kernels[KERNEL_BODY_ENERGY];
+    ms->moment = (moment_kernel)(intptr_t)kernels[KERNEL_POINT_MOMENT];
+    ms->servo = (servo_kernel)(intptr_t)kernels[KERNEL_SERVO];
+    ms->servo_ground = (servo_ground_kernel)(intptr_t)kernels[KERNEL_SERVO_GROUND];
     const double *follower = data + 2 * ne;
     const double *line = follower + ms->followers * FOLLOWER_RECORD;
     const double *body = line + ms->line_elements * LINE_RECORD;
+    const double *moment = body + ms->bodies * BODY_RECORD;
+    const double *servo = moment + ms->moments * MOMENT_RECORD;
     ms->axial_time = machines_copy(data, ne);
     ms->bending_time = machines_copy(data + ne, ne);
     ms->follower_data = machines_copy(follower, ms->followers * FOLLOWER_RECORD);
     ms->line_data = machines_copy(line, ms->line_elements * LINE_RECORD);
     ms->body_data = machines_copy(body, ms->bodies * BODY_RECORD);
+    ms->moment_data = machines_copy(moment, ms->moments * MOMENT_RECORD);
+    ms->servo_data = machines_copy(servo, ms->servos * SERVO_RECORD);
+    for (int64_t k = 0; ms->servo_data && k < ms->servos; ++k) {
+        ms->servo_dampers |= ms->servo_data[k * SERVO_RECORD + SERVO_DAMPING] > 0.0;
+    }
     ms->total_mass = machines_copy(NULL, band);
     ms->total_lu = machines_copy(NULL, band);
     ms->total_pivots = calloc((size_t)(n > 0 ? n : 1), sizeof(int64_t));
     double **vectors[] = {&ms->q_mid, &ms->v_mid, &ms->a_mid, &ms->zero, &ms->work};
     int missing = !ms->axial_time || !ms->bending_time || !ms->follower_data ||
-                  !ms->line_data || !ms->body_data || !ms->total_mass || !ms->total_lu ||
+                  !ms->line_data || !ms->body_data || !ms->moment_data || !ms->servo_data ||
+                  !ms->total_mass || !ms->total_lu ||
                   !ms->total_pivots;
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
         *vectors[k] = machines_copy(NULL, n);

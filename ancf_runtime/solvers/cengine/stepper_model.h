@@ -221,7 +221,7 @@ static void model_residual(Stepper *s, const double *q, const double *v, const d
         r[i] = s->mv[i] + s->f[i];
     }
     if (s->model->machines) {
-        machines_dynamic(s, q, v, a, coefficients, 1.0, r, coefficients ? matrix : NULL);
+        machines_dynamic(s, q, v, a, t, coefficients, 1.0, r, coefficients ? matrix : NULL);
     }
 }
 
@@ -232,7 +232,7 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
     const Model *m = s->model;
     force(s, q, t, out, NULL);
     if (m->machines) { /* F(q, v, 0), and M + M_b(q) with bodies */
-        machines_dynamic(s, q, v, m->machines->zero, NULL, 1.0, out, NULL);
+        machines_dynamic(s, q, v, m->machines->zero, t, NULL, 1.0, out, NULL);
     }
     if (m->machines && m->machines->bodies > 0) {
         const Machines *ms = m->machines;
@@ -342,8 +342,8 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
         }
         const double coefficients[3] = {4.0 / (h * h), 2.0 / h, 1.0};
         machines_configuration(s, ms->q_mid, t + 0.5 * h, 1, g, matrix);
-        machines_dynamic(s, ms->q_mid, ms->v_mid, ms->a_mid, matrix ? coefficients : NULL, 1.0, g,
-                         matrix);
+        machines_dynamic(s, ms->q_mid, ms->v_mid, ms->a_mid, t + 0.5 * h,
+                         matrix ? coefficients : NULL, 1.0, g, matrix);
     }
     applied_force(s, t + 0.5 * h, 1, m->applied);
     for (int64_t i = 0; i < n; ++i) {
