@@ -248,7 +248,7 @@ def test_the_layout_comes_from_the_x_macros(library: ctypes.CDLL) -> None:
     names = layout(library)
     assert list(names) == [
         *("config", "params", "stats", "integrators", "reasons", "status"),
-        *("kernels", "follower", "line", "body", "profile", "profile_kinds"),
+        *("kernels", "follower", "line", "body", "moment", "servo", "profile", "profile_kinds"),
     ]
     assert names["integrators"] == ["generalized-alpha", "energy-conserving", "rk4"]
     assert names["status"] == ["ok", "failed"]

@@ -57,12 +57,15 @@ def test_output_is_byte_identical_across_hash_seeds(tmp_path: Path, seed: str) -
         env={"PYTHONHASHSEED": seed},
     )
     assert result.returncode == 0, result.stderr
-    # An on-demand variant is the same three files as a shipped one, and nothing else: its
-    # stepper includes the runtime's hand-written headers.
+    # An on-demand variant is the same files as a shipped one, and nothing else: its elastic
+    # kernels, its stepper (which includes the runtime's hand-written headers) and its damping
+    # kernels (loaded only by damped models).
     names = (
         "elastic_gl_exact_full.py",
         "elastic_gl_exact_full.c",
         "stepper_elastic_gl_exact_full.c",
+        "damping_gl_exact_full.py",
+        "damping_gl_exact_full.c",
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
     for name in names:
@@ -148,6 +151,8 @@ def test_the_on_demand_entry_point_takes_plain_option_names(tmp_path: Path) -> N
 
     written = generate_variant_files("green-lagrange", "linear", "full", tmp_path / "out")
     assert sorted(p.name for p in written) == [
+        "damping_gl_linear_full.c",
+        "damping_gl_linear_full.py",
         "elastic_gl_linear_full.c",
         "elastic_gl_linear_full.py",
         "stepper_elastic_gl_linear_full.c",

@@ -259,7 +259,8 @@ def test_the_library_layout_names_what_the_binding_uses() -> None:
     layout = plan.library.layout
     assert set(layout) == {
         *("config", "params", "stats", "integrators", "reasons", "status"),
-        *("kernels", "follower", "line", "body", "profile", "profile_kinds"),  # the machines
+        *("kernels", "follower", "line", "body", "moment", "servo"),  # the machines
+        *("profile", "profile_kinds"),
     }
     assert all(name for names in layout.values() for name in names)
     assert all(len(set(names)) == len(names) for names in layout.values())
