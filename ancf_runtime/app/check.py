@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from ..core.model import Rotation
 from ..solvers.stability import CENTRAL_DIFFERENCE_STABILITY, RK4_STABILITY, reference_limit
 
 if TYPE_CHECKING:
@@ -14,6 +15,13 @@ if TYPE_CHECKING:
 
 def _fmt_point(point) -> str:
     return f"{point.beam}@{point.arc_length:g} m"
+
+
+def _rotation_text(rotation) -> str:
+    """A driven clamp's angle: the rate form in rad/s, else its profile (rad)."""
+    if isinstance(rotation, Rotation):
+        return f"{rotation.profile} {rotation.angular_velocity:g} rad/s"
+    return f"{rotation.describe()} (rad)"
 
 
 def describe(scene: Scene, system: System) -> list[str]:
@@ -42,15 +50,15 @@ def describe(scene: Scene, system: System) -> list[str]:
     lines += [
         f"joint {name}: {j.type} at "
         + ", ".join(_fmt_point(p) for p in (j.at, j.other) if p)
-        + (
-            f", rotation {j.rotation.profile} {j.rotation.angular_velocity:g} rad/s"
-            if j.rotation
-            else ""
-        )
+        + (f", rotation {_rotation_text(j.rotation)}" if j.rotation else "")
         for name, j in zip(model.joint_names(), model.joints, strict=True)
     ] or ["joints: none"]
-    lines += [f"load: {ld.type} {ld.value} at {_fmt_point(ld.at)}" for ld in model.loads]
-    lines += [f"probe {p.name}: {p.type} at {_fmt_point(p.at)}" for p in scene.probes]
+    lines += [_load_line(ld) for ld in model.loads]
+    lines += _machine_lines(model)
+    lines += [
+        f"probe {p.name}: {p.type} at {p.where}" + (" m" if p.at is not None else "")
+        for p in scene.probes
+    ]
     joints = len(model.joints)
     lines.append(
         f"constraints: {system.n_full - system.n} equations from {joints} joint{'s' * (joints != 1)}"
@@ -68,6 +76,40 @@ def describe(scene: Scene, system: System) -> list[str]:
         f"linear solver: {system.layout.kind} LU, bandwidth {system.layout.bandwidth}, n = {system.n}"
     )
     lines.append(_step_limit_line(scene, system))
+    return lines
+
+
+def _load_line(load) -> str:
+    if load.type == "distributed":
+        text = f"load: distributed {load.value} N/m on beam {load.beam} ({load.frame} frame)"
+    else:
+        text = f"load: {load.type} {load.value} at {_fmt_point(load.at)}"
+    return text + (f", time profile {load.time.describe()}" if load.time is not None else "")
+
+
+def _machine_lines(model) -> list[str]:
+    """Damping, bodies and motors, one line each."""
+    lines = [
+        f"damping of beam {b.name}: axial {b.damping.axial:g} s, bending {b.damping.bending:g} s"
+        for b in model.beams
+        if b.damping is not None and b.damping.active
+    ]
+    if model.mass_damping:
+        lines.append(f"mass damping: {model.mass_damping:g} 1/s")
+    lines += [
+        f"mass {b.name}: {b.mass:g} kg at {_fmt_point(b.at)}, inertia {b.inertia:g} kg m^2, "
+        f"offset [{b.offset[0]:g}, {b.offset[1]:g}] m"
+        for b in model.bodies
+    ]
+    for m in model.motors:
+        where = ", ".join(_fmt_point(p) for p in m.points) + (" (ground)" if m.base is None else "")
+        what = (
+            f"servo to angle {m.angle.describe()}, stiffness {m.stiffness:g} N m/rad, "
+            f"damping {m.damping:g} N m s/rad"
+            if m.servo
+            else f"torque {m.torque.describe()}"
+        )
+        lines.append(f"motor {m.name}: {what}, at {where}")
     return lines
 
 
