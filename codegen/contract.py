@@ -29,6 +29,8 @@ BENDING_SLUG = {
     "linear": "linear",
 }
 MODULE_PATTERN = "elastic_{axial}_{bending}_{quadrature}"
+#: The Kelvin-Voigt damping kernels of a formulation: a module apart, loaded by damped models only.
+DAMPING_PATTERN = "damping_{axial}_{bending}_{quadrature}"
 COMMON_MODULE = "element_common"
 #: The C engine's file of one variant module.
 STEPPER_PATTERN = "stepper_{module}.c"
@@ -41,6 +43,8 @@ QUADRATURE_POINTS = {"full": (5, 3), "reduced": (3, 3)}
 #: superconvergent (Barlow points); the manifest passes their abscissae to the runtime.
 FIELD_POINTS = 2
 
+#: Machines on the beams: follower and distributed loads, rigid bodies, servos.
+MACHINES_MODULE = "element_machines"
 FLOATING_FRAME_MODULE = "floating_frame"
 FLOATING_FRAME_VARIANTS = ("linear", "stiffened")
 #: Modal kernels of the floating-frame beam exist for 1..MAX_MODES modes.
@@ -68,6 +72,15 @@ class ModelVariant:
     def module_name(self) -> str:
         """File stem of the generated module, e.g. ``elastic_gl_exact_full``."""
         return MODULE_PATTERN.format(
+            axial=AXIAL_SLUG[self.axial],
+            bending=BENDING_SLUG[self.bending],
+            quadrature=self.quadrature,
+        )
+
+    @property
+    def damping_module_name(self) -> str:
+        """File stem of the variant's damping module, e.g. ``damping_gl_exact_full``."""
+        return DAMPING_PATTERN.format(
             axial=AXIAL_SLUG[self.axial],
             bending=BENDING_SLUG[self.bending],
             quadrature=self.quadrature,

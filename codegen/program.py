@@ -235,8 +235,8 @@ def build_kernel(
     ]
     counts = [("required", _operation_count(sections[0].assignments, required_writes))]
     for out_name in optional:
-        # Each guarded section computes every temporary it reads beyond the required ones:
-        # the sections run independently (in C, each in its own block scope).
+        # Each optional section computes all it needs beyond the required section: any
+        # subset of the optional outputs may be asked for.
         opt_writes = writes_of(out_name)
         needed = _dependency_closure((w.value for w in opt_writes), defined) - required_symbols
         section = Section(

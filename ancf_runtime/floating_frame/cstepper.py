@@ -22,6 +22,7 @@ import numpy as np
 from ..core.results import SolverStats
 from ..solvers.cengine.binding import CStepper, run_chunks
 from ..solvers.cengine.library import Library, StepperUnavailable, load, stepper_source
+from ..solvers.cengine.machines import MACHINE_CONFIG
 from ..solvers.dynamics.driver import Trajectory
 from ..solvers.settings import DynamicOptions
 from .problem import FloatingFrameProblem
@@ -38,6 +39,8 @@ def _library(problem: FloatingFrameProblem, options: DynamicOptions) -> Library 
     """The compiled floating-frame stepper, or why the C engine cannot run this problem."""
     if options.integrator not in C_INTEGRATORS:
         return f"integrator {options.integrator!r} has no C stepper"
+    if any(load.time is not None for load in problem.beam.model.loads):
+        return "a load's time profile is not in the floating frame's C model (ramps are)"
     module = kernel_module(problem.beam.backend)
     if module.backend != "c":
         return "the floating-frame kernels run on the NumPy backend (no C compiler)"
@@ -86,7 +89,8 @@ class FloatingFrameCStepper(CStepper):
             "mass0": np.ascontiguousarray(problem.mass, dtype=float),
         }
         config = {"elements": 0, "kl": problem.n - 1, "ku": problem.n - 1, "loads": len(loads)}
-        config["extras"] = 0  # no per-element kernel inputs (a layout entry of ANCF)
+        # ANCF's layout entries: no per-element kernel inputs, time profiles or machines
+        config.update(extras=0, profile_values=0, **dict.fromkeys(MACHINE_CONFIG, 0))
         self.start(problem, options, library, config, arrays)
 
     def reason(self) -> str:

@@ -9,12 +9,21 @@ from .manifest import (
     BACKENDS,
     common_module,
     field_points,
+    machines_module,
     manifest,
     model_options,
     stepper_file,
     variant_module_name,
 )
-from .modules import Kernel, KernelModule, load_common, load_module, load_variant
+from .modules import (
+    Kernel,
+    KernelModule,
+    load_common,
+    load_damping,
+    load_machines,
+    load_module,
+    load_variant,
+)
 from .on_demand import KernelUnavailable
 from .user_formulations import FormulationUnavailable, load_formulation, read_source
 
@@ -28,9 +37,12 @@ __all__ = [
     "common_module",
     "field_points",
     "load_common",
+    "load_damping",
     "load_formulation",
+    "load_machines",
     "load_module",
     "load_variant",
+    "machines_module",
     "manifest",
     "model_options",
     "read_source",

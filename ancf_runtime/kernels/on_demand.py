@@ -50,10 +50,14 @@ def import_generator() -> ModuleType:
     return generator
 
 
-def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
-    """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
+def generate_on_demand(
+    module_name: str, axial: str, bending: str, quadrature: str, wanted: str | None = None
+) -> Path:
+    """Generate a non-standard variant (and its damping module) into the cache (needs SymPy);
+    returns its folder. wanted: the module that must be there (default: the variant's)."""
     folder = on_demand_dir(module_name)
-    if (folder / f"{module_name}.py").exists() and (folder / f"{module_name}.c").exists():
+    wanted = wanted or module_name
+    if (folder / f"{wanted}.py").exists() and (folder / f"{wanted}.c").exists():
         return folder
     try:
         generator = import_generator()
@@ -70,6 +74,11 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
         generator.generate.generate_variant_files(axial, bending, quadrature, staging)
         with contextlib.suppress(OSError):  # another process won the race; its folder is equivalent
             os.replace(staging, folder)
+        if staging.exists():  # an older folder without every file: add the missing ones
+            for path in staging.iterdir():
+                with contextlib.suppress(OSError):
+                    if not (folder / path.name).exists():
+                        os.replace(path, folder / path.name)
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)

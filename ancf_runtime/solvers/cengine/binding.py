@@ -30,19 +30,15 @@ from ..dynamics import control, monitor
 from ..dynamics.ancf import trajectory_result
 from ..dynamics.driver import Trajectory
 from ..dynamics.implicit import generalized_alpha_parameters
-from ..dynamics.problem import (
-    NOT_FINITE,
-    STRETCH_LIMIT,
-    AncfProblem,
-    DynamicProblem,
-    stretch_reason,
-)
+from ..dynamics.machines import ancf_problem
+from ..dynamics.problem import NOT_FINITE, STRETCH_LIMIT, DynamicProblem, stretch_reason
 from ..dynamics.registry import stepper_class
 from ..dynamics.stepper import CONTRACTION
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
 from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
+from .machines import Packer
 
 __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
 
@@ -81,21 +77,27 @@ class CStepper:
 
     def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
         self.system, self.plan = system, plan
-        force_loads = list(system.point_forces)
+        library = plan.library
+        packer = Packer(system, library.layout)
+        point_loads = packer.point_loads()
+        machine_config, kernels, machine_data = packer.machines()
+        profiles = packer.profiles()
         extra = extra_rows(system)
         config = {
             "elements": system.n_elements,
             "kl": plan.bandwidth,
             "ku": plan.bandwidth,
-            "loads": len(force_loads),
+            "loads": len(point_loads),
             "extras": extra.shape[1],
+            "profile_values": len(profiles),
+            **machine_config,
         }
         gravity = (
             system.reduce(system.gravity_force)
             if system.model.gravity != (0.0, 0.0)
             else np.zeros(system.n)
         )
-        applied = np.vstack([gravity, *(system.reduce(v) for _, v in force_loads)])
+        applied = np.vstack([gravity, *(system.reduce(v) for v, _ in point_loads)])
         arrays = {
             "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
             "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
@@ -106,9 +108,15 @@ class CStepper:
             "extra": extra,
             "mass": np.ascontiguousarray(system.element_mass, dtype=float),
             "applied": np.ascontiguousarray(applied, dtype=float),
-            "ramps": np.array([ld.ramp_time for ld, _ in force_loads] or [0.0], dtype=float),
+            "profiles": profiles,
         }
-        self.start(AncfProblem(system), options, plan.library, config, arrays)
+        after = {"kernels": kernels, "machine_data": machine_data}  # after the state in create()
+        params = {
+            "mass_damping": system.model.mass_damping,
+            "gravity_x": system.model.gravity[0],
+            "gravity_y": system.model.gravity[1],
+        }
+        self.start(ancf_problem(system), options, library, config, arrays, params, after)
 
     def start(
         self,
@@ -117,10 +125,13 @@ class CStepper:
         library: Library,
         model_config: dict[str, int],
         model_arrays: dict[str, np.ndarray],
+        model_params: dict[str, float] | None = None,
+        trailing_arrays: dict[str, np.ndarray] | None = None,
     ) -> None:
         """Create the C stepper of a problem: the config and params of the integrator, the
         step-size rules and the monitor, the start of RK4's stability guard, then
-        create(config, params, *model_arrays, q0, v0, mode, error_scale)."""
+        create(config, params, *model_arrays, q0, v0, mode, error_scale, *trailing_arrays);
+        the model's own params (model_params) are set over the integrator's."""
         self.problem, self.options, self.library = problem, options, library
         self.init_stats = SolverStats()
         stepper = stepper_class(options.integrator)
@@ -200,8 +211,10 @@ class CStepper:
             "order": stepper.order,
             "regrow_after": control.REGROW_AFTER,
             "even_split": control.EVEN_SPLIT,
+            "midpoint_work": int(stepper.work_rule == "midpoint"),
             **model_config,
         }
+        params.update(model_params or {})
         arrays = {
             "config": np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
             "params": np.array([params[k] for k in library.layout["params"]], dtype=float),
@@ -210,6 +223,7 @@ class CStepper:
             "v0": np.ascontiguousarray(v0, dtype=float),
             "mode": np.ascontiguousarray(mode, dtype=float),
             "error_scale": np.ascontiguousarray(problem.error_scale, dtype=float),
+            **(trailing_arrays or {}),
         }
         arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
         handle = ctypes.c_void_p()
@@ -226,6 +240,7 @@ class CStepper:
         self.filled = np.zeros(1, dtype=np.int64)
         self._t = np.empty(0)
         self._work = np.empty(0)
+        self._dissipated = np.empty(0)
         self._q = np.empty((0, problem.n))
         self._v = np.empty((0, problem.n))
         self.calls = 0
@@ -247,7 +262,7 @@ class CStepper:
         if len(self._t) - filled >= rows:
             return
         capacity = max(2 * len(self._t), filled + rows, 16)
-        for name in ("_t", "_work", "_q", "_v"):
+        for name in ("_t", "_work", "_dissipated", "_q", "_v"):
             old = getattr(self, name)
             new = np.empty((capacity, *old.shape[1:]))
             new[:filled] = old[:filled]
@@ -267,6 +282,7 @@ class CStepper:
             self._q.ctypes.data,
             self._v.ctypes.data,
             self._work.ctypes.data,
+            self._dissipated.ctypes.data,
             self.stats.ctypes.data,
         )
         self.calls += 1
@@ -348,6 +364,7 @@ class CStepper:
             q=[self.q0, *self._q[:filled]],
             v=[self.v0, *self._v[:filled]],
             work=[0.0, *self._work[:filled]],
+            dissipated=[0.0, *self._dissipated[:filled]],
         )
 
 

@@ -423,6 +423,20 @@ static void tip_position(Stepper *s, const double *q, double t, double *tip)
 }
 
 /* Work of the tip forces over a step (trapezoidal rule). */
+/* The beam has no damping: no dissipated work. */
+static double model_dissipated_work(Stepper *s, const double *q0, const double *v0,
+                                    const double *q1, const double *v1, double t0, double t1)
+{
+    (void)s;
+    (void)q0;
+    (void)v0;
+    (void)q1;
+    (void)v1;
+    (void)t0;
+    (void)t1;
+    return 0.0;
+}
+
 static double model_applied_work(Stepper *s, const double *q0, double t0, const double *q1,
                                  double t1)
 {

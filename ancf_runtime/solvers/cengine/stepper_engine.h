@@ -10,7 +10,7 @@
  *                                      the integrator, reason and status codes (stepper_layout.h)
  *   int  <prefix>create(config, params, <the model's arrays>, q0, v0, mode, error_scale, &handle)
  *   int  <prefix>run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
- *                    work_out, stats)
+ *                    work_out, dissipated_out, stats)
  *   void <prefix>state(handle, q, v)    the last accepted state
  *   void <prefix>destroy(handle)
  */
@@ -161,10 +161,10 @@ const char *ANCF_EXPORT(layout)(void)
 /* Advance until t >= t_stop, max_steps steps or max_out stored rows (see stepper_run). */
 int ANCF_EXPORT(run)(void *handle, double t_stop, int64_t max_steps, int64_t max_out,
                      int64_t *filled, double *t_out, double *q_out, double *v_out,
-                     double *work_out, double *stats)
+                     double *work_out, double *dissipated_out, double *stats)
 {
     return stepper_run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
-                       work_out, stats);
+                       work_out, dissipated_out, stats);
 }
 
 /* The current (last accepted) state into q and v. */
