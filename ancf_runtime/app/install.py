@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..kernels import compiler, manifest, stepper_file
+from ..kernels.artifacts import file_problem
 from ..kernels.paths import cache_dir, generated_dir
 from ..solvers.cengine.library import build_stepper
 
@@ -51,7 +52,7 @@ def _library(source: Path, kind: str, compile: bool) -> Path:
 
 def _build(source: Path, kind: str) -> Library:
     try:
-        if _library(source, kind, compile=False).exists():
+        if not file_problem(_library(source, kind, compile=False)):  # there and intact
             return Library(source, kind, "cached")
         started = time.perf_counter()
         _library(source, kind, compile=True)

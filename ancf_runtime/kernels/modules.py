@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import ctypes
 import importlib.util
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -19,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import compiler
+from .artifacts import os_reason, warn_once
 from .manifest import ABI_VERSION, BACKENDS, common_module, manifest, variant_module_name
 from .on_demand import KernelUnavailable, generate_on_demand
 from .paths import generated_dir
@@ -77,16 +77,6 @@ class Kernel:
             self.impl(*arrays)
 
 
-_WARNED: set[str] = set()
-
-
-def warn_once(message: str, stacklevel: int = 2) -> None:
-    """A UserWarning that this process shows once, however many modules hit the same cause."""
-    if message not in _WARNED:
-        _WARNED.add(message)
-        warnings.warn(message, stacklevel=stacklevel + 1)
-
-
 class KernelModule:
     """The kernels of one generated module, as attributes (``module.elastic_force(...)``).
 
@@ -104,34 +94,49 @@ class KernelModule:
         self.operation_counts = python.OPERATION_COUNTS
         #: A user formulation's parameters and their units (user_formulations.py); else none.
         self.parameter_units: dict[str, str] = {}
-        library = None
         self.numpy_reason = "the NumPy backend was asked for" if backend == "numpy" else ""
+        c_kernels: dict[str, Any] | None = None
         if backend in ("auto", "c"):
             try:
-                library = compiler.load_library(folder / f"{name}.c")
-            except (compiler.CompilerUnavailable, OSError) as error:
+                c_kernels = self._bind_c(folder, python.SIGNATURES)
+            except KernelUnavailable as error:
                 if backend == "c":
                     raise KernelUnavailable(
                         f"the C backend is unavailable: {error}", setting="backend"
                     ) from error
                 self.numpy_reason = f"C kernels unavailable: {error}"
                 warn_once(f"{self.numpy_reason}; using the NumPy backend", stacklevel=3)
-        self.backend = "c" if library is not None else "numpy"
-        if library is not None:
-            abi = getattr(library, f"ancf_{name}_abi_version")()
-            if abi != ABI_VERSION:
-                raise KernelUnavailable(
-                    f"{name}.c has ABI {abi}, this runtime needs {ABI_VERSION}", setting="backend"
-                )
+        self.backend = "c" if c_kernels is not None else "numpy"
         self.kernels: dict[str, Kernel] = {}
         for kernel_name, signature in python.SIGNATURES.items():
-            if library is not None:
+            impl = c_kernels[kernel_name] if c_kernels is not None else getattr(python, kernel_name)
+            self.kernels[kernel_name] = Kernel(kernel_name, signature, impl, self.backend)
+
+    def _bind_c(self, folder: Path, signatures: dict[str, Any]) -> dict[str, Any]:
+        """The C symbols of every kernel, from the verified library (compiled if absent);
+        raises KernelUnavailable saying why C cannot run (no compiler, a failed compile, a
+        cache that cannot be written, a library that does not load or lacks a kernel)."""
+        name = self.name
+        try:
+            library = compiler.load_library(folder / f"{name}.c")
+            abi = getattr(library, f"ancf_{name}_abi_version")()
+            if abi != ABI_VERSION:
+                raise KernelUnavailable(f"{name}.c has ABI {abi}, this runtime needs {ABI_VERSION}")
+            symbols = {}
+            for kernel_name, signature in signatures.items():
                 impl = getattr(library, f"ancf_{name}_{kernel_name}")
                 impl.argtypes = [ctypes.c_int64] + [ctypes.c_void_p] * len(signature)
                 impl.restype = None
-            else:
-                impl = getattr(python, kernel_name)
-            self.kernels[kernel_name] = Kernel(kernel_name, signature, impl, self.backend)
+                symbols[kernel_name] = impl
+        except compiler.CompilerUnavailable as error:
+            raise KernelUnavailable(str(error), setting="backend") from error
+        except OSError as error:  # the cache cannot be written, or dlopen refused the file
+            raise KernelUnavailable(os_reason(error), setting="backend") from error
+        except AttributeError as error:  # a valid library, but not this module's
+            raise KernelUnavailable(
+                f"the library of {name}.c lacks a kernel ({error})", setting="backend"
+            ) from error
+        return symbols
 
     def __getattr__(self, kernel_name: str) -> Kernel:
         try:

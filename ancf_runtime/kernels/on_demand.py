@@ -1,19 +1,24 @@
-"""Generate a kernel variant that is not shipped, into the kernel cache (needs SymPy)."""
+"""Generate a kernel variant that is not shipped, into the kernel cache (needs SymPy).
+
+A variant's folder is used only when every file matches the record written with it
+(kernels.artifacts); a damaged folder is generated again, once, with a warning. When the
+cache cannot be written (read-only, or its path runs through a file) the variant is generated
+into a temporary folder for this process instead.
+"""
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import importlib
 import importlib.util
-import os
 import shutil
 import tempfile
 from pathlib import Path
 from types import ModuleType
 
+from .artifacts import discard, folder_problem, install_folder, warn_once
 from .manifest import ABI_VERSION, manifest
-from .paths import cache_dir
+from .paths import cache_dir, scratch_dir, unwritable_cache_warning
 
 
 class KernelUnavailable(RuntimeError):
@@ -53,7 +58,9 @@ def import_generator() -> ModuleType:
 def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
     """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
     folder = on_demand_dir(module_name)
-    if (folder / f"{module_name}.py").exists() and (folder / f"{module_name}.c").exists():
+    needed = (f"{module_name}.py", f"{module_name}.c")
+    problem = folder_problem(folder, needed)
+    if not problem:
         return folder
     try:
         generator = import_generator()
@@ -64,13 +71,29 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
             f"`pip install 'ancf[codegen]'`, or run `python -m codegen --variant {axial} {bending} {quadrature} "
             f"--out {folder}` in a checkout."
         ) from error
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=folder.parent))
+    if problem != "missing":
+        warn_once(f"the cached kernel variant {folder} is damaged ({problem}); generating it again")
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=folder.parent))
+    except OSError as error:  # read-only, or the cache path runs through a file
+        folder = scratch_dir() / "variants" / module_name
+        warn_once(unwritable_cache_warning(error))
+        if not folder_problem(folder, needed):
+            return folder
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=folder.parent))
     try:
         generator.generate.generate_variant_files(axial, bending, quadrature, staging)
-        with contextlib.suppress(OSError):  # another process won the race; its folder is equivalent
-            os.replace(staging, folder)
+        if problem not in ("", "missing"):
+            discard(folder)
+        install_folder(staging, folder)
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+    problem = folder_problem(folder, needed)
+    if problem:
+        raise KernelUnavailable(
+            f"the kernel variant {folder} is damaged after generating it ({problem})"
+        )
     return folder

@@ -6,26 +6,27 @@ so that a scene's parameters are checked before anything is generated; generatin
 generator (SymPy). The cache key covers the generator version, the kernel ABI, the SymPy
 version, the file's content and the quadrature. The generator emits and checks the kernels in
 a temporary folder (codegen/checks.py); they are moved into the cache, atomically, only after
-every check passed, so nothing is written to the cache for a formulation that fails.
+every check passed, so nothing is written to the cache for a formulation that fails. A cached
+folder is used only if every file matches the record written with it (kernels.artifacts); a
+damaged one is generated again, with a warning.
 """
 
 from __future__ import annotations
 
 import ast
-import contextlib
 import hashlib
 import importlib.metadata
 import json
-import os
 import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from .artifacts import discard, folder_problem, install_folder, warn_once
 from .manifest import ABI_VERSION, manifest
 from .modules import KernelModule, load_folder
 from .on_demand import KernelUnavailable, import_generator
-from .paths import cache_dir
+from .paths import cache_dir, scratch_dir, unwritable_cache_warning
 
 RECORD = "formulation.json"  # written by the generator next to the kernels it checked
 
@@ -126,8 +127,9 @@ def formulation_dir(source: FormulationSource, quadrature: str) -> Path:
     return cache_dir() / "formulations" / hashlib.sha256(key.encode()).hexdigest()[:24]
 
 
-def _generate(source: FormulationSource, quadrature: str, folder: Path) -> None:
-    """Generate and check the kernels outside the cache, then move them into folder."""
+def _generate(source: FormulationSource, quadrature: str, folder: Path) -> Path:
+    """Generate and check the kernels outside the cache, then move them into folder (or, when
+    the cache cannot be written, into this process's temporary folder); returns where."""
     shown = shown_path(source.path)
     try:
         generator = import_generator()
@@ -142,17 +144,23 @@ def _generate(source: FormulationSource, quadrature: str, folder: Path) -> None:
             generator.generate.generate_formulation_files(source.path, quadrature, out)
         except generator.formulation.FormulationError as error:
             raise FormulationUnavailable(str(error)) from None
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(dir=folder.parent))
+        try:
+            folder.parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(dir=folder.parent))
+        except OSError as error:  # read-only, or the cache path runs through a file
+            warn_once(unwritable_cache_warning(error))
+            folder = scratch_dir() / "formulations" / folder.name
+            folder.parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(dir=folder.parent))
         try:
             for file in out.iterdir():
                 if file.is_file():
                     shutil.copyfile(file, staging / file.name)
-            with contextlib.suppress(OSError):  # another process won the race: same content
-                os.replace(staging, folder)
+            install_folder(staging, folder)
         finally:
             if staging.exists():
                 shutil.rmtree(staging, ignore_errors=True)
+    return folder
 
 
 def load_formulation(
@@ -161,8 +169,17 @@ def load_formulation(
     """The elastic kernels of a user formulation file, generated and checked on first use."""
     source = read_source(path)
     folder = formulation_dir(source, quadrature)
-    if not (folder / RECORD).exists():
-        _generate(source, quadrature, folder)
+    problem = folder_problem(folder, (RECORD,))
+    if problem:
+        if problem != "missing":
+            warn_once(f"the cached kernels {folder} are damaged ({problem}); generating them again")
+            discard(folder)
+        folder = _generate(source, quadrature, folder)
+        problem = folder_problem(folder, (RECORD,))
+        if problem:
+            raise FormulationUnavailable(
+                f"the kernels {folder} are damaged after generating them ({problem})"
+            )
     record = json.loads((folder / RECORD).read_text())
     module = load_folder(record["module"], folder, backend)
     module.parameter_units = dict(record["parameters"])

@@ -74,10 +74,21 @@ def _compiled(source: Path) -> ctypes.CDLL | str:
 
 @cache
 def _load(source: Path) -> Library:
-    """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable."""
+    """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable, also
+    for a library that loads but is not this stepper (a missing symbol, an unreadable layout)."""
     library = _compiled(source)
     if isinstance(library, str):
         raise StepperUnavailable(library)
+    try:
+        return _bind(source, library)
+    except (AttributeError, ValueError) as error:
+        raise StepperUnavailable(
+            f"the C stepper library of {source.name} is not that stepper ({error})"
+        ) from None
+
+
+def _bind(source: Path, library: ctypes.CDLL) -> Library:
+    """The entry points and layout of a loaded stepper library."""
     prefix = f"ancf_{source.stem}_"
     abi = getattr(library, f"{prefix}abi_version")()
     if abi != STEPPER_ABI_VERSION:
