@@ -87,7 +87,10 @@ def test_pendulum_exits_ok_and_writes_its_files(pendulum) -> None:
     done, out = pendulum
     assert done.returncode == 0, done.stderr
     # not a terminal, and shorter than a log line's interval: nothing but the first run's note
-    assert all(line.startswith("ancf: compiling kernels") for line in done.stderr.splitlines())
+    # and the size of what the run stores, stated before it starts
+    lines = done.stderr.splitlines()
+    assert all(line.startswith(("ancf: compiling kernels", "ancf: storing")) for line in lines)
+    assert "ancf: storing 2002 samples, about 2.87 MB of results" in lines
     assert "ok" in done.stdout
     names = {p.name for p in out.iterdir()}
     expected = {"result.npz", "energy.csv", "summary.json"}
@@ -295,15 +298,22 @@ def test_set_overrides_change_the_hash_and_the_run(tmp_path: Path) -> None:
 
 
 def test_a_new_run_replaces_the_files_of_an_earlier_one(tmp_path: Path) -> None:
-    for name in ("trajectory.png", "probe_gone.csv", "result.npz"):
-        (tmp_path / name).write_text("old")
+    """The files the earlier run's summary.json lists go (its ParaView series here); the
+    user's own files stay, also one with a name of ancf's form that this run does not write."""
+    first = run_scene(
+        "berzeri_pendulum", tmp_path, "--no-plots", "--vtk", "--set", "solver.end_time=0.01"
+    )
+    assert first.returncode == 0, first.stderr
+    assert any(name.startswith("vtk/") for name in summary(tmp_path)["files"])
     (tmp_path / "notes.txt").write_text("mine")
+    (tmp_path / "probe_gone.csv").write_text("mine too")
     done = run_scene("berzeri_pendulum", tmp_path, "--no-plots", "--set", "solver.end_time=0.01")
     assert done.returncode == 0, done.stderr
     names = {p.name for p in tmp_path.iterdir()}
-    assert "trajectory.png" not in names and "probe_gone.csv" not in names
+    assert not list((tmp_path / "vtk").iterdir())  # the earlier series is gone, the folder stays
     assert (tmp_path / "notes.txt").read_text() == "mine"
-    assert set(summary(tmp_path)["files"]) == names - {"notes.txt"}
+    assert (tmp_path / "probe_gone.csv").read_text() == "mine too"
+    assert set(summary(tmp_path)["files"]) == names - {"notes.txt", "probe_gone.csv", "vtk"}
 
 
 def test_backend_option_reaches_the_summary(tmp_path: Path) -> None:
@@ -421,7 +431,8 @@ def test_missing_matplotlib_warns_and_skips_plots(tmp_path: Path) -> None:
         env={"PYTHONPATH": os.pathsep.join(p for p in paths if p)},
     )
     assert done.returncode == 0, done.stderr
-    lines = done.stderr.strip().splitlines()
+    notes = ("ancf: storing", "ancf: compiling")  # the stored size, a first compile
+    lines = [line for line in done.stderr.strip().splitlines() if not line.startswith(notes)]
     assert len(lines) == 1 and "pip install 'ancf[plot]'" in lines[0] and "--no-plots" in lines[0]
     assert not list(out.glob("*.png")) and (out / "result.npz").exists()
 

@@ -68,6 +68,14 @@ def describe(scene: Scene, system: System) -> list[str]:
         f"linear solver: {system.layout.kind} LU, bandwidth {system.layout.bandwidth}, n = {system.n}"
     )
     lines.append(_step_limit_line(scene, system))
+    if scene.dynamic is not None:
+        from ..solvers.dynamics.budget import system_budget
+
+        budget = system_budget(system, scene.dynamic, scene.probes, scene.output.fields)
+        lines.append(
+            f"stored samples: {budget.describe()} (limit solver.max_stored_mb = "
+            f"{scene.dynamic.max_stored_mb:g} MB)"
+        )
     return lines
 
 

@@ -66,7 +66,7 @@ def _parser() -> argparse.ArgumentParser:
         )
         sub.add_argument("--backend", choices=("auto", "c", "numpy"), help="kernel backend")
     run_command.add_argument(
-        "--out", type=Path, help="results folder, created (default: out/<scene file name>)"
+        "--out", help="results folder, created (default: out/<scene file name>)"
     )
     run_command.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     run_command.add_argument("--animate", action="store_true", help="also write animation.gif")
@@ -75,7 +75,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     sweep_command = commands.add_parser("sweep", help="run a parameter sweep over a scene")
     sweep_command.add_argument("sweep", type=Path, help="the sweep file (TOML)")
-    sweep_command.add_argument("--out", type=Path, required=True, help="sweep folder (created)")
+    sweep_command.add_argument("--out", required=True, help="sweep folder (created)")
     sweep_command.add_argument(
         "--scheduler", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786"
     )
@@ -99,7 +99,7 @@ def _parser() -> argparse.ArgumentParser:
     schema_command = commands.add_parser(
         "schema", help="print the JSON Schema of scene files (for editors)"
     )
-    schema_command.add_argument("--out", type=Path, help="write it to this file instead")
+    schema_command.add_argument("--out", help="write it to this file instead")
     return parser
 
 
@@ -169,13 +169,15 @@ def _command(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """`ancf run`: the pipeline into --out (default out/<scene name>); returns the exit code."""
-    from .pipeline import execute, prepare_folder
+    from ..kernels.artifacts import os_reason
+    from .pipeline import execute
     from .progress import Progress
 
     started = time.perf_counter()
+    if args.out is not None and not args.out.strip():
+        raise SceneError(args.scene, "--out", "must name a folder, got an empty string")
     scene = load_scene(args.scene, args.set)
-    args.out = args.out if args.out is not None else default_out(args.scene)
-    prepare_folder(args.out)
+    args.out = Path(args.out) if args.out is not None else default_out(args.scene)
     progress = Progress(sys.stderr, mode="none" if args.quiet else args.progress)
     try:
         outcome = execute(
@@ -190,8 +192,15 @@ def run(args: argparse.Namespace) -> int:
             vtk=args.vtk,
             note=progress.note,
         )
-    except OSError as error:
-        print(f"ancf: error: cannot write the results into {args.out}: {error}", file=sys.stderr)
+    except OSError as error:  # even summary.json could not be written
+        print(
+            f"ancf: error: cannot write the results into {args.out}: {os_reason(error)}"
+            " (summary.json not written)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
+    if outcome.write_error:
+        print(f"ancf: error: {outcome.write_error}; summary.json says so", file=sys.stderr)
         return EXIT_FAILED
     if outcome.status != "ok":
         print(f"ancf: simulation failed: {' '.join(outcome.message.split())}", file=sys.stderr)
@@ -220,9 +229,11 @@ def _report(scene: Scene, result: Result, seconds: float, folder: Path, files: l
 def check(path: Path, overrides: list[str], backend: str | None) -> int:
     """`ancf check`: validate a scene, build its system and describe it."""
     from .check import describe
+    from .pipeline import check_model
 
     scene = load_scene(path, overrides)
     system = build_system(scene, backend)
+    check_model(scene, system)
     print("\n".join(describe(scene, system)))
     print("scene ok")
     return EXIT_OK
@@ -233,6 +244,9 @@ def sweep(args: argparse.Namespace) -> int:
     """`ancf sweep`: run a sweep file into --out; returns the exit code."""
     from .sweep import SweepError, run_sweep
 
+    if not args.out.strip():
+        raise SweepError(args.sweep, "--out", "must name a folder, got an empty string")
+    args.out = Path(args.out)
     if args.workers is not None and args.workers < 1:
         raise SweepError(
             args.sweep, "--workers", f"must be a whole number >= 1, got {args.workers}"
@@ -300,16 +314,19 @@ def compile_kernels(jobs: int | None) -> int:
     return EXIT_OK if all(lib.status != "failed" for lib in libraries) else EXIT_FAILED
 
 
-def schema(out: Path | None) -> int:
+def schema(out: str | None) -> int:
     """`ancf schema`: the scene files' JSON Schema, on stdout or into a file."""
     from .scene.jsonschema import schema_text
 
     text = schema_text()
+    if out is not None and not str(out).strip():
+        print("ancf: error: --out: must name a file, got an empty string", file=sys.stderr)
+        return EXIT_BAD_INPUT
     if out is None:
         sys.stdout.write(text)
         return EXIT_OK
     try:
-        out.write_text(text, encoding="utf-8")
+        Path(out).write_text(text, encoding="utf-8")
     except OSError as error:
         print(
             f"ancf: error: {out}: --out: cannot write: {error.strerror or error}", file=sys.stderr

@@ -5,21 +5,27 @@ result.npz holds every array of the Result (Result.arrays(): states, energies, p
 reactions, the fields along the beams, the solver's arrays); summary.json["result"] holds what
 load_result needs besides (the model, the probes, the statistics, every array's unit).
 
-Every file is written to a temporary name and renamed, so a reader (or a run killed half-way)
-never sees a truncated file; a failed run writes the same files with what it computed.
+Every file is written to a new temporary name, created exclusively (never through a link), and
+renamed, so a reader (or a run killed half-way) never sees a truncated file; a failed run
+writes the same files with what it computed.
+
+A results folder is shared with its owner: a new run removes only the files that an earlier
+run's summary.json lists as its own (:func:`earlier_files`), and refuses to start when a file
+it would write is there but is not an earlier run's (:func:`foreign_files`).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import platform
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import __version__
+from ..core.files import replace_file, replace_text
 
 if TYPE_CHECKING:
     from ..core.results import Result
@@ -27,8 +33,7 @@ if TYPE_CHECKING:
     from .scene import Scene
 
 ENERGY_COLUMNS = ("kinetic", "axial", "bending", "gravity", "external", "total")
-# Every file name a run may write (probe_<name>.csv aside): removed before a new run writes,
-# so that a failed run's partial results never sit beside an earlier run's pictures.
+# Every file name a run may write besides probe_<name>.csv and the ParaView series.
 RESULT_FILES = (
     "result.npz",
     "energy.csv",
@@ -43,27 +48,62 @@ RESULT_FILES = (
     "animation.gif",
 )
 VTK_FOLDER = "vtk"  # the ParaView series: result.pvd and result_<sample>.vtu
+_SERIES = re.compile(r"^vtk/result(?:\.pvd|_\d+\.vtu)$")
+_PROBE = re.compile(r"^probe_[A-Za-z0-9_-]+\.csv$")
 
 
-def stale_results(folder: Path) -> list[Path]:
-    """The result files of an earlier run in folder (its ParaView series included)."""
-    known = [folder / name for name in RESULT_FILES if (folder / name).is_file()]
-    series = [
-        *(folder / VTK_FOLDER).glob("result.pvd"),
-        *(folder / VTK_FOLDER).glob("result_*.vtu"),
+def is_result_name(name: str) -> bool:
+    """Whether a path relative to a results folder is a name ancf writes."""
+    return name in RESULT_FILES or bool(_PROBE.match(name) or _SERIES.match(name))
+
+
+def earlier_files(folder: Path) -> list[str]:
+    """The files an earlier ancf run wrote into folder, as its summary.json lists them (only
+    names ancf writes; none if there is no summary.json of ancf's)."""
+    path = folder / "summary.json"
+    if path.is_symlink() or not path.is_file():
+        return []
+    try:
+        info = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    if not isinstance(info, dict) or "ancf_runtime" not in (info.get("versions") or {}):
+        return []
+    files = info.get("files")
+    if not isinstance(files, list):
+        return []
+    return [f for f in files if isinstance(f, str) and is_result_name(f)]
+
+
+def present_result_names(folder: Path) -> list[str]:
+    """The entries of folder (and of its vtk/) that have a name ancf writes."""
+    names = [n for n in RESULT_FILES if (folder / n).is_symlink() or (folder / n).exists()]
+    names += sorted(p.name for p in folder.glob("probe_*.csv") if _PROBE.match(p.name))
+    series = folder / VTK_FOLDER
+    if series.is_dir() and not series.is_symlink():
+        names += sorted(
+            f"{VTK_FOLDER}/{p.name}"
+            for p in series.iterdir()
+            if _SERIES.match(f"{VTK_FOLDER}/{p.name}")
+        )
+    return names
+
+
+def foreign_files(folder: Path, probes: list[str], vtk: bool) -> list[str]:
+    """The files a run would write into folder that are there but are not an earlier ancf
+    run's (a user's own energy.csv, say): ancf never overwrites them."""
+    own = set(earlier_files(folder))
+    planned = {*RESULT_FILES, *(f"probe_{name}.csv" for name in probes)}
+    return [
+        name
+        for name in present_result_names(folder)
+        if name not in own and (name in planned or (vtk and _SERIES.match(name)))
     ]
-    return known + sorted(p for p in [*folder.glob("probe_*.csv"), *series] if p.is_file())
-
-
-def _replace(path: Path, write) -> None:
-    """Write through `write(temporary_path)`, then rename into place."""
-    temporary = path.with_name(f".{path.name}.partial")
-    write(temporary)
-    os.replace(temporary, path)
 
 
 def write_text(path: Path, text: str) -> None:
-    _replace(path, lambda p: p.write_text(text, encoding="utf-8"))
+    """Write a UTF-8 text file through a temporary file (core.files.replace_text)."""
+    replace_text(path, text)
 
 
 def write_csv(path: Path, header: list[str], columns: list[np.ndarray]) -> None:
@@ -96,7 +136,7 @@ def write_npz(path: Path, result: Result, fields: bool = True) -> None:
         with open(temporary, "wb") as handle:  # a file object: numpy would add ".npz" to a name
             np.savez(handle, **arrays)
 
-    _replace(path, save)
+    replace_file(path, save)
 
 
 def write_probe_csvs(folder: Path, result: Result) -> list[str]:

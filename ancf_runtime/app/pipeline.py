@@ -82,21 +82,89 @@ def analyse(scene: Scene, system: System, progress: ProgressCallback | None = No
     return run_modes(system, scene.options, probes=scene.probes)
 
 
-def prepare_folder(folder: Path) -> None:
-    """Create the results folder and remove the files an earlier run left there."""
-    from .output import stale_results
+def prepare_folder(
+    folder: Path, scene: Scene | None = None, vtk: bool = False, key: str = "--out"
+) -> None:
+    """Make folder ready for a run's files, after the whole model was checked: create it, refuse
+    when a file the run would write is there but is not an earlier ancf run's (the user's own),
+    and remove only the files an earlier run's summary.json lists (the summary last). key: the
+    argument's name in the interface used ("--out", or "out" in Python)."""
+    from ..kernels.artifacts import os_reason
+    from .output import earlier_files, foreign_files
 
+    if not str(folder).strip():
+        raise SceneError(folder, key, "must name a folder, got an empty string")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        for old in stale_results(folder):
-            old.unlink()
-        probe = folder / ".ancf-write-test"
-        probe.write_text("")
+        probes = [p.name for p in scene.probes] if scene is not None else []
+        foreign = foreign_files(folder, probes, vtk or bool(scene and scene.output.vtk))
+        if foreign:
+            raise SceneError(
+                folder,
+                key,
+                f"{foreign[0]} is there and no earlier ancf run's summary.json lists it; ancf "
+                "does not overwrite files it did not write: move it, or choose another folder",
+            )
+        owned = sorted(earlier_files(folder), key=lambda name: name == "summary.json")
+        for name in owned:
+            old = folder / name
+            if old.is_file() and not old.is_symlink():
+                old.unlink()
+        probe = write_probe(folder)
         probe.unlink()
     except OSError as error:
-        raise SceneError(
-            folder, "--out", f"cannot write results here: {error.strerror or error}"
-        ) from None
+        raise SceneError(folder, key, f"cannot write results here: {os_reason(error)}") from None
+
+
+def write_probe(folder: Path) -> Path:
+    """A new empty file in folder, created exclusively (proves the folder is writable)."""
+    import tempfile
+
+    fd, name = tempfile.mkstemp(prefix=".ancf-write-test-", dir=folder)
+    os.close(fd)
+    return Path(name)
+
+
+#: The scene keys of the settings a refused budget names (solvers.dynamics.budget).
+SCENE_SETTINGS = {
+    "every": "output.every",
+    "time_step": "solver.time_step",
+    "end_time": "solver.end_time",
+    "max_stored_mb": "solver.max_stored_mb",
+}
+
+
+def stored_budget(scene: Scene, system: System):
+    """The Budget of a dynamic scene's stored samples (None for static and modal scenes)."""
+    if scene.dynamic is None:
+        return None
+    from ..solvers.dynamics.budget import system_budget
+
+    return system_budget(system, scene.dynamic, scene.probes, scene.output.fields)
+
+
+def check_model(scene: Scene, system: System) -> None:
+    """Everything about a scene that can be refused before anything runs or is written: the
+    solver is installed, a static model is held by its joints, a dynamic run's stored samples
+    fit in solver.max_stored_mb. Raises SceneError in scene words."""
+    from ..core.errors import ModelError, OptionError
+
+    require_solver(scene)
+    if scene.analysis == "static":
+        from ..solvers.held import require_held
+
+        try:
+            require_held(system)
+        except ModelError as error:
+            raise SceneError(scene.path, "joints", str(error)) from None
+    budget = stored_budget(scene, system)
+    if budget is not None:
+        from ..solvers.dynamics.budget import check_budget
+
+        try:
+            check_budget(budget, scene.dynamic, SCENE_SETTINGS)
+        except OptionError as error:
+            raise SceneError(scene.path, SCENE_SETTINGS[error.field], str(error)) from None
 
 
 @dataclass
@@ -110,6 +178,7 @@ class Run:
     message: str
     marks: list[float]  # start, system built, analysed (perf_counter)
     files: list[str] = field(default_factory=list)
+    write_error: str = ""  # why writing the files stopped ("" when they all were written)
     compiled: list[float] = field(default_factory=lambda: [0.0, 0.0])  # s, in setup, analysis
 
     @property
@@ -165,12 +234,30 @@ def write_files(
 ) -> list[str]:
     """Stage 4: results, the VTK series (vtk, or [output] vtk), summary.json, then plots (the
     summary is rewritten with the plots). command: the command line that replays the run."""
+    from ..kernels.artifacts import os_reason
     from . import output
 
     scene, system, result = run.scene, run.system, run.result
-    files = output.write_results(folder, result, scene.output.fields) if result is not None else []
-    if result is not None and (vtk or scene.output.vtk):
-        files += output.write_vtk(folder, result)
+    files: list[str] = []
+    writing = ""  # the file being written when writing failed
+
+    def attempt(name: str, write: Callable[[], list[str]]) -> None:
+        nonlocal writing
+        if writing:
+            return
+        try:
+            files.extend(write())
+        except OSError as error:
+            writing = name
+            reason = f"writing {name} into {folder} failed ({os_reason(error)})"
+            run.write_error = reason
+            run.message = f"{run.message}; {reason}" if run.message else reason
+            run.status = "failed"
+
+    if result is not None:
+        attempt("result.npz", lambda: output.write_results(folder, result, scene.output.fields))
+        if vtk or scene.output.vtk:
+            attempt("the ParaView series", lambda: output.write_vtk(folder, result))
     files.append("summary.json")
 
     def write_summary(plot_time: float = 0.0) -> None:
@@ -187,8 +274,8 @@ def write_files(
         content["working_directory"] = os.getcwd()
         output.write_summary(folder, content)
 
-    write_summary()
-    if result is not None and len(result.time) and (plots or animate):
+    write_summary()  # an OSError here propagates: the caller says it in one line
+    if not writing and result is not None and len(result.time) and (plots or animate):
         plot_start = time.perf_counter()
         from . import plotting
 
@@ -216,11 +303,14 @@ def execute(
     started: float | None = None,
     vtk: bool = False,
     note: Callable[[str], None] | None = None,
+    out_key: str = "--out",
 ) -> Run:
     """Stages 2-4 for a loaded scene. A crash inside the analysis, or Ctrl-C, is a failed run
     (its message says why), not an exception; a bad model raises SceneError before anything
-    runs. With `out`, the files are written (also for a failed run). note: told once when a
-    kernel compiles (the first run on a machine)."""
+    runs and before `out` is touched. With `out`, the folder is prepared (prepare_folder) once
+    the model is checked, and the files are written (also for a failed run, and a failure to
+    write is a failed run whose summary.json says so). note: told once when a kernel compiles
+    (the first run on a machine)."""
     from ..core.results import RunFailedWarning
 
     marks = [time.perf_counter() if started is None else started]
@@ -228,7 +318,12 @@ def execute(
     notice = announce_compiles(note)
     with notice:
         system = build_system(scene, backend)
-    require_solver(scene)
+    check_model(scene, system)
+    if out is not None:
+        prepare_folder(out, scene, vtk, out_key)
+    budget = stored_budget(scene, system)
+    if note is not None and budget is not None:
+        note(f"storing {budget.describe()} of results")
     marks.append(time.perf_counter())
     compiled.append(compiler.compile_seconds())
     result, status, message = None, "ok", ""
@@ -280,13 +375,21 @@ def run_scene(
         scene = load_scene(scene, list(overrides))
     elif overrides:
         raise ValueError("overrides apply to a scene file; apply them before loading the Scene")
+    if out is not None and not str(out).strip():
+        raise SceneError(scene.path, "out", "must name a folder, got an empty string")
     folder = Path(out) if out is not None else None
-    if folder is not None:
-        prepare_folder(folder)
     command = ["ancf", "run", str(scene.path), "--out", str(folder), "--no-plots"]
     command += [f"--set={s}" for s in overrides] + (["--backend", backend] if backend else [])
     command += ["--vtk"] if vtk else []
-    run = execute(scene, backend=backend, out=folder, progress=progress, command=command, vtk=vtk)
+    run = execute(
+        scene,
+        backend=backend,
+        out=folder,
+        progress=progress,
+        command=command,
+        vtk=vtk,
+        out_key="out",
+    )
     if run.result is None:
         raise RuntimeError(run.message)
     warn_if_failed(run.result)

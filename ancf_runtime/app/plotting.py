@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..core import animation, figures
 from ..core.figures import PlottingUnavailable
+from ..core.files import replace_file
 
 if TYPE_CHECKING:
     from ..core.results import Result
@@ -29,7 +30,7 @@ DPI = 110
 def _save(figure: Any | None, folder: Path, name: str) -> str | None:
     if figure is None:
         return None
-    figure.savefig(folder / name, dpi=DPI)
+    replace_file(folder / name, lambda path: figure.savefig(path, dpi=DPI))
     return name
 
 
@@ -64,12 +65,15 @@ def make_plots(
             written += [_save(figure, folder, file) for file, figure in _figures(scene, result)]
         if animate:
             color_by = None if scene.output.color_by == "time" else scene.output.color_by
-            animation.animate(
-                result,
+            replace_file(
                 folder / "animation.gif",
-                scale=scene.output.scale,
-                frames=scene.output.frames,
-                color_by=color_by,
+                lambda path: animation.animate(
+                    result,
+                    path,
+                    scale=scene.output.scale,
+                    frames=scene.output.frames,
+                    color_by=color_by,
+                ),
             )
             written.append("animation.gif")
     except PlottingUnavailable as error:

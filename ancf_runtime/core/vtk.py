@@ -13,7 +13,6 @@ headers); only numpy is needed.
 from __future__ import annotations
 
 import base64
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -21,6 +20,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .files import replace_text
 from .geometry import POINTS_PER_ELEMENT, nodal_on_arc, positions, refined_arc
 
 if TYPE_CHECKING:
@@ -144,9 +144,7 @@ class Grid:
 
 
 def _write(path: Path, text: str) -> None:
-    temporary = path.with_name(f".{path.name}.partial")
-    temporary.write_text(text, encoding="ascii")
-    os.replace(temporary, path)
+    replace_text(path, text, encoding="ascii")
 
 
 def write_series(

@@ -35,10 +35,13 @@ def run_static(
     failure returns a failed Result and warns (RunFailedWarning).
 
     options, or its fields as keywords (load_steps, tolerance, max_iterations, min_increment).
+    Raises ModelError before any load step when the joints do not hold the model.
     """
+    from .held import require_held
     from .static import solve_static
 
     probes = checked_probes(probes)
+    require_held(system)
     options = options or StaticOptions(**settings)
     solution = solve_static(
         system,

@@ -139,6 +139,13 @@ class DynamicOptions:
         positive=True,
         infinite=True,
     )
+    max_stored_mb: float = setting(
+        2000.0,
+        "a run whose stored samples (estimated before it starts) would take more is refused",
+        "MB",
+        positive=True,
+        infinite=True,
+    )
     engine: str = setting(
         "auto",
         "time loop: the generated C engine where the model qualifies, or the Python loop",
@@ -148,6 +155,14 @@ class DynamicOptions:
 
     def __post_init__(self) -> None:
         check_settings(self)
+        steps = self.end_time / self.time_step
+        if steps > self.max_steps:  # time_step is the largest step, also with error control
+            raise OptionError(
+                f"time_step = {self.time_step:g} s with end_time = {self.end_time:g} s needs at "
+                f"least {steps:.3g} steps, more than max_steps = {self.max_steps:.4g}: raise "
+                "time_step (or max_steps, up to 1e12)",
+                "time_step",
+            )
 
 
 @dataclass(frozen=True)

@@ -120,6 +120,10 @@ def _grid_values(leaf: Any, file: Path, key: str) -> list[Any]:
     first, last, n = _numbers(spec, 3, file, f"{key}.{kind}", "[first, last, n]")
     if n != int(n) or n < 1:
         raise SweepError(file, f"{key}.{kind}", f"n must be a whole number >= 1, got {n:g}")
+    if n > MAX_CASES:  # refused before a single value is built
+        raise SweepError(
+            file, f"{key}.{kind}", f"n = {n:g} values; a sweep has at most {MAX_CASES} cases"
+        )
     if kind == "geomspace" and not (first * last > 0):
         raise SweepError(
             file, f"{key}.{kind}", "first and last must be nonzero and of the same sign"
@@ -135,6 +139,10 @@ def _random_axis(table: dict[str, Any], file: Path) -> Axis:
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
             got = "it is missing" if value is None else f"got {type_name(value)}"
             raise SweepError(file, f"random.{name}", f"must be a whole number >= {low}; {got}")
+    if samples > MAX_CASES:  # refused before a single value is drawn
+        raise SweepError(
+            file, "random.samples", f"{samples} samples; a sweep has at most {MAX_CASES} cases"
+        )
     rng = np.random.default_rng(seed)
     rest = {k: v for k, v in table.items() if k not in ("samples", "seed")}
     keys, columns = [], []

@@ -13,6 +13,7 @@ from ...core.results import Result, warn_if_failed
 from ...core.system import System
 from ..settings import DynamicOptions
 from .ancf import run_python
+from .budget import check_budget, system_budget
 
 __all__ = ["DynamicOptions", "run_dynamic"]
 
@@ -24,8 +25,11 @@ def run_dynamic(
     progress: Callable[[float, float, int], None] | None = None,
 ) -> Result:
     """Integrate from the initial state to options.end_time; a failure returns a failed Result
-    and warns (RunFailedWarning)."""
-    result = _integrate(system, options, checked_probes(probes), progress)
+    and warns (RunFailedWarning). A run whose stored samples would exceed
+    options.max_stored_mb is refused before it starts (OptionError naming every)."""
+    probes = checked_probes(probes)
+    check_budget(system_budget(system, options, probes), options)
+    result = _integrate(system, options, probes, progress)
     warn_if_failed(result)
     return result
 
