@@ -94,10 +94,11 @@ def foreign_files(folder: Path, probes: list[str], vtk: bool) -> list[str]:
     run's (a user's own energy.csv, say): ancf never overwrites them."""
     own = set(earlier_files(folder))
     planned = {*RESULT_FILES, *(f"probe_{name}.csv" for name in probes)}
-    return [
+    return [  # ancf writes no links: a link is the user's even where the earlier run wrote
         name
         for name in present_result_names(folder)
-        if name not in own and (name in planned or (vtk and _SERIES.match(name)))
+        if (name not in own or (folder / name).is_symlink())
+        and (name in planned or (vtk and _SERIES.match(name)))
     ]
 
 
