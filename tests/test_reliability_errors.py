@@ -74,3 +74,17 @@ def test_the_command_line_says_not_held_with_the_scene_key(tmp_path, command) ->
     pinned.write_text(ELASTICA.replace('type = "clamp"', 'type = "pin"'))
     done = run_ancf("check", str(pinned))
     assert done.returncode == 2 and "1 rigid-body motion free: beam 'beam'" in done.stderr
+
+
+def test_every_test_docs_reliability_cites_exists() -> None:
+    """docs/reliability.md names the test of each promise: each named test is there."""
+    import re
+
+    text = (REPO / "docs" / "reliability.md").read_text()
+    assert "docs/reliability.md" in (REPO / "README.md").read_text()
+    cited = re.findall(r"(test_[a-z_]+\.py)((?:(?:::|`, `::)test_[a-z_]+)*)", text)
+    assert len(cited) > 20
+    for file, names in cited:
+        source = (REPO / "tests" / file).read_text()
+        for name in re.findall(r"::(test_[a-z_]+)", names):
+            assert f"def {name}(" in source, f"docs/reliability.md cites {file}::{name}"
