@@ -432,6 +432,12 @@ BAD = [
     ),
     (
         "[parameters]\nsolver.time_step = { geomspace = [1e-6, 1e-3, 1000000] }",
+        "parameters.solver.time_step.geomspace",
+        "n = 1e+06 values; a sweep has at most 100000 cases",
+    ),
+    (
+        "[parameters]\nsolver.time_step = { geomspace = [1e-6, 1e-3, 1000] }\n"
+        "solver.end_time = { linspace = [1, 2, 1000] }",
         "parameters",
         "the limit is 100000",
     ),

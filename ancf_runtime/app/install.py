@@ -55,7 +55,11 @@ def _build(source: Path, kind: str) -> Library:
         if not file_problem(_library(source, kind, compile=False)):  # there and intact
             return Library(source, kind, "cached")
         started = time.perf_counter()
-        _library(source, kind, compile=True)
+        built = _library(source, kind, compile=True)
+        if built != _library(source, kind, compile=False):  # built for this process only
+            return Library(
+                source, kind, "failed", message=f"the cache {cache_dir()} cannot be written"
+            )
         return Library(source, kind, "compiled", time.perf_counter() - started)
     except (compiler.CompilerUnavailable, OSError) as error:
         return Library(source, kind, "failed", message=str(error))
