@@ -130,7 +130,7 @@ def check_case(text: str, command: str) -> int:
         lines = stderr.getvalue().splitlines()
         assert code in (0, 2, 3), (code, lines)
         assert "Traceback" not in stderr.getvalue()
-        assert all(line.startswith("ancf: ") and len(line) < 1200 for line in lines), lines
+        assert all(line.startswith("ancf: ") and len(line) <= 900 for line in lines), lines
         if code == 2:
             assert len(lines) == 1, lines
             assert snapshot(out) == before  # a bad scene touches nothing

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from .. import __version__
 from .progress import MODES
 from .scene import SceneError, build_system, load_scene
+from .scene.errors import one_line
 
 if TYPE_CHECKING:
     from ..core.results import Result
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
 EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED = 0, 2, 3
 COMMANDS = ("run", "check", "sweep", "compile", "schema")
 FAILURES_SHOWN = 5  # failed sweep cases listed on stderr
+WARNING_LENGTH = 400  # characters of a warning line (a compiler's output can be long)
 
 
 class _UsageError(Exception):
@@ -110,7 +112,7 @@ class _OncePerMessage:
         self.seen: set[str] = set()
 
     def __call__(self, message, category, filename, lineno, file=None, line=None) -> None:
-        text = " ".join(str(message).split())
+        text = one_line(" ".join(str(message).split()), WARNING_LENGTH)
         if text not in self.seen:
             self.seen.add(text)
             print(f"ancf: warning: {text}", file=sys.stderr)

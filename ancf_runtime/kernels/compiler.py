@@ -201,8 +201,9 @@ def compile_library(
     include_dir: where its quoted includes are, besides its own folder (passed as -I); the
     text of every included header is part of the cache key. A cached library is returned only
     if its content matches its hash record; a damaged one is rebuilt once, with a warning.
-    Raises CompilerUnavailable (no compiler, a failed or too slow compile, a library still
-    damaged after the rebuild) or OSError (the cache cannot be written).
+    When the cache cannot be written the library is built into this process's temporary folder
+    (paths.scratch_dir), with one warning. Raises CompilerUnavailable (no compiler, a failed or
+    too slow compile, a library still damaged after the rebuild).
     """
     target = library_path(source_path, flags, include_dir)
     problem = file_problem(target) if target.exists() else "missing"

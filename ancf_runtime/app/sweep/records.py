@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ... import __version__
+from ...core.files import replace_file
 from ..output import write_text
 from .cases import CaseOutcome
 from .collect import Collector, collect_from_folder
@@ -142,8 +143,7 @@ def write_table(out: Path, columns: list[str], rows: list[list[Any]]) -> list[Pa
                 arrays[name] = pa.array(values)
             except (pa.ArrowInvalid, pa.ArrowTypeError):  # mixed types: text
                 arrays[name] = pa.array([None if v is None else str(v) for v in values])
-        partial = out / ".sweep.parquet.partial"
-        pq.write_table(pa.table(arrays), partial)
-        os.replace(partial, out / "sweep.parquet")
+        table = pa.table(arrays)
+        replace_file(out / "sweep.parquet", lambda path: pq.write_table(table, path))
         written.append(out / "sweep.parquet")
     return written
