@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from ..core.system import System
     from .scene import Scene
 
-ENERGY_COLUMNS = ("kinetic", "axial", "bending", "gravity", "external", "total")
+ENERGY_COLUMNS = ("kinetic", "axial", "bending", "gravity", "external", "dissipated", "total")
 # Every file name a run may write besides probe_<name>.csv and the ParaView series.
 RESULT_FILES = (
     "result.npz",
@@ -181,6 +181,10 @@ def write_modes_csv(folder: Path, result: Result) -> list[str]:
     if fraction is not None and len(np.ravel(fraction)) == len(frequencies):
         header.append("axial_fraction [-]")
         columns.append(np.ravel(fraction))
+    ratio = result.extra.get("damping_ratio")
+    if ratio is not None and len(np.ravel(ratio)) == len(frequencies):
+        header.append("damping_ratio [-]")
+        columns.append(np.ravel(ratio))
     write_csv(folder / "modes.csv", header, columns)
     return ["modes.csv"]
 

@@ -96,27 +96,33 @@ def write_folder_record(folder: Path) -> None:
 
 def folder_problem(folder: Path, needed: tuple[str, ...] = ()) -> str:
     """ "" when every file a generated folder's record lists (and every needed file) is there
-    with its recorded content, "missing" when the folder is not in the cache, else what is
-    wrong."""
+    with its recorded content; "missing" when the folder is not in the cache; "incomplete"
+    when it has no record or lacks a needed file (written by an older ancf: generated again,
+    quietly); else what is wrong with it (damage: generated again, with a warning)."""
     if not folder.is_dir():
         return "missing"
     try:
         hashes = json.loads((folder / FOLDER_RECORD).read_text())
     except FileNotFoundError:
-        return f"it has no {FOLDER_RECORD} record"
+        return "incomplete"
     except (OSError, ValueError) as error:
         return f"its {FOLDER_RECORD} record is unreadable ({error})"
     if not isinstance(hashes, dict):
         return f"its {FOLDER_RECORD} record is not a table of hashes"
-    for name in (*needed, *hashes):
-        if name not in hashes:
-            return f"its record does not list {name}"
+    if any(name not in hashes for name in needed):
+        return "incomplete"
+    for name in hashes:
         try:
             if sha256_of(folder / name) != hashes[name]:
                 return f"{name} does not match the hash recorded when it was written"
         except OSError as error:
             return f"{name} cannot be read ({error.strerror or error})"
     return ""
+
+
+def is_damage(problem: str) -> bool:
+    """Whether a folder_problem or file_problem is damage (warned about), not a cache miss."""
+    return problem not in ("", "missing", "incomplete")
 
 
 def install_folder(staging: Path, folder: Path) -> None:

@@ -37,7 +37,7 @@ from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
-from .artifacts import file_problem, install_file, warn_once, write_exclusive
+from .artifacts import file_problem, install_file, is_damage, warn_once, write_exclusive
 from .paths import cache_dir, scratch_dir, unwritable_cache_warning
 
 COMPILE_TIMEOUT = 60.0  # s: the largest shipped stepper compiles in about 5 s
@@ -211,7 +211,7 @@ def compile_library(
         return target
     if _HUNG:
         raise CompilerUnavailable(_HUNG[0])
-    if problem != "missing":
+    if is_damage(problem):
         warn_once(f"the cached library {target} is damaged ({problem}); rebuilding it")
     for callback in list(_OBSERVERS):
         callback(source_path.name)

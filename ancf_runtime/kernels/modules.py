@@ -19,7 +19,15 @@ import numpy as np
 
 from . import compiler
 from .artifacts import os_reason, warn_once
-from .manifest import ABI_VERSION, BACKENDS, common_module, manifest, variant_module_name
+from .manifest import (
+    ABI_VERSION,
+    BACKENDS,
+    common_module,
+    damping_module_name,
+    machines_module,
+    manifest,
+    variant_module_name,
+)
 from .on_demand import KernelUnavailable, generate_on_demand
 from .paths import generated_dir
 
@@ -173,6 +181,26 @@ def load_module(name: str, backend: str = "auto") -> KernelModule:
 def load_common(backend: str = "auto") -> KernelModule:
     """Mass, gravity, load and kinematics kernels (formulation independent)."""
     return load_folder(common_module(), generated_dir(), backend)
+
+
+def load_machines(backend: str = "auto") -> KernelModule:
+    """Follower and distributed loads, rigid bodies and servos (loaded only by models with them)."""
+    return load_folder(machines_module(), generated_dir(), backend)
+
+
+def load_damping(
+    axial: str = "green-lagrange",
+    bending: str = "exact",
+    quadrature: str = "full",
+    backend: str = "auto",
+) -> KernelModule:
+    """Kelvin-Voigt damping kernels of one formulation (loaded by damped models only)."""
+    name = damping_module_name(axial, bending, quadrature)
+    folder = generated_dir()
+    if name not in manifest()["modules"]:
+        variant = variant_module_name(axial, bending, quadrature)
+        folder = generate_on_demand(variant, axial, bending, quadrature, wanted=name)
+    return load_folder(name, folder, backend)
 
 
 def load_variant(

@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 from types import ModuleType
 
-from .artifacts import discard, folder_problem, install_folder, warn_once
+from .artifacts import discard, folder_problem, install_folder, is_damage, warn_once
 from .manifest import ABI_VERSION, manifest
 from .paths import cache_dir, scratch_dir, unwritable_cache_warning
 
@@ -55,10 +55,13 @@ def import_generator() -> ModuleType:
     return generator
 
 
-def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
-    """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
+def generate_on_demand(
+    module_name: str, axial: str, bending: str, quadrature: str, wanted: str | None = None
+) -> Path:
+    """Generate a non-standard variant (and its damping module) into the cache (needs SymPy);
+    returns its folder. wanted: the module that must be there (default: the variant's)."""
     folder = on_demand_dir(module_name)
-    needed = (f"{module_name}.py", f"{module_name}.c")
+    needed = (f"{wanted or module_name}.py", f"{wanted or module_name}.c")
     problem = folder_problem(folder, needed)
     if not problem:
         return folder
@@ -71,7 +74,7 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
             f"`pip install 'ancf[codegen]'`, or run `python -m codegen --variant {axial} {bending} {quadrature} "
             f"--out {folder}` in a checkout."
         ) from error
-    if problem != "missing":
+    if is_damage(problem):
         warn_once(f"the cached kernel variant {folder} is damaged ({problem}); generating it again")
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
@@ -85,7 +88,7 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
         staging = Path(tempfile.mkdtemp(dir=folder.parent))
     try:
         generator.generate.generate_variant_files(axial, bending, quadrature, staging)
-        if problem not in ("", "missing"):
+        if problem != "missing":  # damaged, or an older folder without every file
             discard(folder)
         install_folder(staging, folder)
     finally:

@@ -22,7 +22,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from .artifacts import discard, folder_problem, install_folder, warn_once
+from .artifacts import discard, folder_problem, install_folder, is_damage, warn_once
 from .manifest import ABI_VERSION, manifest
 from .modules import KernelModule, load_folder
 from .on_demand import KernelUnavailable, import_generator
@@ -171,8 +171,9 @@ def load_formulation(
     folder = formulation_dir(source, quadrature)
     problem = folder_problem(folder, (RECORD,))
     if problem:
-        if problem != "missing":
+        if is_damage(problem):
             warn_once(f"the cached kernels {folder} are damaged ({problem}); generating them again")
+        if problem != "missing":
             discard(folder)
         folder = _generate(source, quadrature, folder)
         problem = folder_problem(folder, (RECORD,))

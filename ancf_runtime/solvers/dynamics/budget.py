@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 NUMBER = 8  # bytes of a float64
 SAMPLE_OVERHEAD = 256  # bytes of Python objects per sample while the loop stores it
 FIELDS = 4  # strain, curvature, N, M: at 2 Gauss points per element and at every node
-REACTION_COMPONENTS = 3  # at most: force x, y and a moment
+REACTION_COMPONENTS = 3  # at most: force x, y and a moment (a joint's reaction, a motor's record)
+ENERGIES = 7  # kinetic, axial, bending, gravity, external, dissipated, total
 
 
 @dataclass(frozen=True)
@@ -68,9 +69,10 @@ def estimate(
     joints: int = 0,
     fields: bool = True,
 ) -> Budget:
-    """The stored samples of a model of n_full coordinates (n independent) and their size."""
+    """The stored samples of a model of n_full coordinates (n independent) and their size;
+    joints: the joints and motors, each recording up to REACTION_COMPONENTS numbers."""
     numbers = 2 + 2 * n  # t, work, q and v while the run goes
-    numbers += 1 + 2 * n_full + 6 + probe_components + REACTION_COMPONENTS * joints
+    numbers += 1 + 2 * n_full + ENERGIES + probe_components + REACTION_COMPONENTS * joints
     if fields:
         numbers += FIELDS * (3 * elements + beams)  # 2 Gauss points per element, every node
     return Budget(stored_samples(options), numbers * NUMBER + SAMPLE_OVERHEAD)
@@ -109,6 +111,6 @@ def system_budget(
         len(system.model.beams),
         options,
         sum(len(p.components) for p in probes),
-        len(system.model.joints),
+        len(system.model.joints) + len(getattr(system.model, "motors", ())),
         fields,
     )
