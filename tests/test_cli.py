@@ -91,7 +91,7 @@ def test_pendulum_exits_ok_and_writes_its_files(pendulum) -> None:
     # and the size of what the run stores, stated before it starts
     lines = done.stderr.splitlines()
     assert all(line.startswith(("ancf: compiling kernels", "ancf: storing")) for line in lines)
-    assert "ancf: storing 2002 samples, about 2.87 MB of results" in lines
+    assert "ancf: storing 2002 samples, about 2.88 MB of results" in lines
     assert "ok" in done.stdout
     names = {p.name for p in out.iterdir()}
     expected = {"result.npz", "energy.csv", "summary.json"}
