@@ -48,6 +48,19 @@ def test_a_chain_hinged_to_a_clamped_beam_can_still_turn() -> None:
     assert not_held(System(welded, "numpy")) == ""
 
 
+def test_a_servo_holds_the_rotation_a_single_pin_leaves() -> None:
+    """A servo (a motor with stiffness) resists the turn about its pin; a torque motor does not."""
+    from ancf_runtime.core.motors import Motor
+
+    for motor, free in (
+        (Motor("hub", Point("b", 0.0), angle=0.3, stiffness=50.0), 0),
+        (Motor("hub", Point("b", 0.0), torque=1.0), 1),
+    ):
+        b = beam()
+        model = Model(beams=[b], joints=[Joint("pin", b.start_point)], motors=[motor])
+        assert free_motions(System(model, "numpy")).shape[1] == free
+
+
 def test_the_python_api_says_not_held_in_its_own_words() -> None:
     system = System(Model(beams=[beam()]), "numpy")
     with pytest.raises(ModelError, match="the model is not held") as error:

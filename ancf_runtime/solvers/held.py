@@ -5,7 +5,9 @@ the static Newton matrix is singular unless the joints remove all of them. A rig
 the beams survives the joints when it lies in the range of D (q = D qbar + P b): the residual
 of its least-squares projection onto range(D) is zero. With the rigid modes R scaled to
 orthonormal columns, G = R^T R - R^T D (D^T D)^-1 D^T R = E^T E and its (near) zero
-eigenvalues are the free motions. The check reads the model, builds nothing big, and runs
+eigenvalues are the free motions. A servo (a motor with stiffness) also holds the rotation it
+measures: a free motion survives only if it leaves every servo's angle unchanged. The check
+reads the model, builds nothing big, and runs
 before any load step, so the message names the cause (no joint, a single pin) instead of a
 Newton failure.
 """
@@ -66,7 +68,32 @@ def free_motions(system: System) -> np.ndarray:
         chunk = y[:, first : first + CHUNK].toarray()
         gram[:, first : first + CHUNK] -= y.T @ lu.solve(chunk)
     values, vectors = np.linalg.eigh(0.5 * (gram + gram.T))
-    return vectors[:, values < FREE]
+    free = vectors[:, values < FREE]
+    servos = servo_rows(system)
+    if free.shape[1] and servos.shape[0]:  # keep the motions that no servo resists
+        turned = servos @ (modes @ free)
+        _, singular, right = np.linalg.svd(turned)
+        rank = int(np.sum(singular > np.sqrt(FREE) * max(singular.max(initial=0.0), 1.0)))
+        free = free @ right[rank:].T
+    return free
+
+
+def servo_rows(system: System) -> np.ndarray:
+    """(servos, n_full): the change of each servo's angle (theta(at) - theta(base)) per change
+    of the coordinates at the reference; a motor without stiffness holds nothing."""
+    rows = []
+    for motor in getattr(system.model, "motors", ()):
+        if not getattr(motor, "stiffness", 0.0):
+            continue
+        row = np.zeros(system.n_full)
+        for point, sign in ((motor.at, 1.0), (motor.base, -1.0)):
+            if point is None:
+                continue
+            dofs, _, sp = system.point_rows(point)
+            slope = sp @ system.q_reference[dofs]
+            row[dofs] += sign * (slope[0] * sp[1] - slope[1] * sp[0]) / (slope @ slope)
+        rows.append(row)
+    return np.array(rows).reshape(len(rows), system.n_full)
 
 
 def not_held(system: System) -> str:
@@ -89,8 +116,9 @@ def not_held(system: System) -> str:
         )
     else:
         where = f"beam {moving[0]!r} can still move as a rigid body, e.g. turn about a single pin"
+    holders = "the joints and servos" if servo_rows(system).shape[0] else "the joints"
     return (
-        f"the model is not held: the joints leave {k} rigid-body motion{'s' * (k != 1)} free: "
+        f"the model is not held: {holders} leave {k} rigid-body motion{'s' * (k != 1)} free: "
         f"{where}; a static analysis needs joints that fix every beam to the ground, "
         "directly or through other beams, e.g. a clamp at one end"
     )
