@@ -85,10 +85,22 @@ def load(source: Path, create_arguments: int) -> Library:
 
 @cache
 def _load(source: Path, create_arguments: int = 18) -> Library:
-    """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable."""
+    """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable, also
+    for a library that loads but is not this stepper (a missing symbol, an unreadable layout)."""
     library = _compiled(source)
     if isinstance(library, str):
         raise StepperUnavailable(library)
+    try:
+        return _bind(source, library, create_arguments)
+    except (AttributeError, ValueError) as error:
+        raise StepperUnavailable(
+            f"the C stepper library of {source.name} is not that stepper ({error})"
+        ) from None
+
+
+def _bind(source: Path, library: ctypes.CDLL, create_arguments: int) -> Library:
+    """The entry points and layout of a loaded stepper library (its create() takes
+    create_arguments arrays before the handle)."""
     prefix = f"ancf_{source.stem}_"
     abi = getattr(library, f"{prefix}abi_version")()
     if abi != STEPPER_ABI_VERSION:
