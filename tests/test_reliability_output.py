@@ -119,6 +119,33 @@ def test_an_empty_out_is_refused(tmp_path) -> None:
         run_scene(REPO / SCENE, out="")
 
 
+@pytest.mark.parametrize("name", ["sweep.csv", "cases"])
+def test_a_sweep_never_overwrites_what_no_sweep_wrote(tmp_path, name) -> None:
+    """A sweep rewrites sweep.csv and replaces case folders: only in a folder it marked."""
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(
+        f'base = "{REPO / SCENE}"\n[set]\nsolver.end_time = 0.002\n'
+        '[parameters]\n"beams.arm.elements" = [2]\n'
+    )
+    out = tmp_path / "out"
+    out.mkdir()
+    if name == "cases":
+        (out / "cases").mkdir()
+        (out / "cases" / "mine.txt").write_text("the user's own data")
+    else:
+        (out / name).write_text("the user's own data")
+    before = snapshot(out)
+    done = run_ancf("sweep", str(sweep), "--out", str(out), "--quiet")
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert f"--out: holds {name} that no ancf sweep wrote" in done.stderr
+    assert snapshot(out) == before
+    fresh = tmp_path / "fresh"
+    for _ in range(2):  # a sweep's own folder is its own the second time too
+        done = run_ancf("sweep", str(sweep), "--out", str(fresh), "--quiet")
+        assert done.returncode == 0, done.stderr
+    assert (fresh / "ancf-sweep.json").is_file() and (fresh / "sweep.csv").is_file()
+
+
 def test_links_at_temporary_and_result_names_are_not_followed(tmp_path) -> None:
     """The temporary names were predictable (.energy.csv.partial) and opened through links."""
     out = tmp_path / "out"

@@ -19,7 +19,49 @@ from ..output import write_text
 from .cases import CaseOutcome
 from .collect import Collector, collect_from_folder
 from .spec import Case, SweepSpec
-from .values import toml_value
+from .values import SweepError, toml_value
+
+#: The file that marks a folder as an ancf sweep's --out, and the names a sweep writes there.
+MARKER = "ancf-sweep.json"
+SWEEP_NAMES = ("sweep.csv", "sweep.parquet", "records", "cases")
+
+
+# ---------------------------------------------------------------------------- the --out folder
+def _written_by_an_earlier_sweep(out: Path) -> bool:
+    """A folder of a sweep from before the marker: records/ holds only case records."""
+    records = out / "records"
+    if not records.is_dir() or records.is_symlink():
+        return False
+    return all(p.suffix == ".json" or p.name.startswith(".") for p in records.iterdir())
+
+
+def claim_folder(out: Path, sweep_file: Path) -> None:
+    """Make `out` this sweep's folder, refusing one whose sweep names no ancf sweep wrote.
+
+    A sweep overwrites sweep.csv and sweep.parquet and replaces case folders under cases/, so
+    it only does that where the marker (or an earlier sweep's records) says they are its own."""
+    if out.exists() and not out.is_dir():
+        raise SweepError(out, "--out", "is a file: name a folder for the sweep")
+    marker = out / MARKER
+    if not marker.is_file() or marker.is_symlink():
+        foreign = [n for n in SWEEP_NAMES if (out / n).exists() or (out / n).is_symlink()]
+        if foreign and not _written_by_an_earlier_sweep(out):
+            raise SweepError(
+                out,
+                "--out",
+                f"holds {', '.join(foreign)} that no ancf sweep wrote: "
+                "choose a new or empty folder, or move them away",
+            )
+    try:
+        for sub in ("records", "cases"):
+            (out / sub).mkdir(parents=True, exist_ok=True)
+        if not marker.is_file():
+            text = json.dumps({"written_by": "ancf sweep", "sweep": str(sweep_file)}) + "\n"
+            write_text(marker, text)
+    except OSError as error:
+        raise SweepError(
+            out, "--out", f"cannot write the sweep here: {error.strerror or error}"
+        ) from None
 
 
 # ---------------------------------------------------------------------------- records and the table

@@ -29,7 +29,7 @@ from ..pipeline import announce_compiles
 from ..progress import SweepProgress
 from ..scene import Scene, scene_from_data
 from .cases import CaseOutcome, CaseTask, init_local_worker, run_case, warm_key, warm_up_here
-from .records import done_record, save_case, table_rows, write_table
+from .records import claim_folder, done_record, save_case, table_rows, write_table
 from .spec import Case, SweepSpec, expand, load_sweep
 from .values import SweepError
 
@@ -221,13 +221,7 @@ def run_sweep(
         _distributed(spec.path)
     out = Path(out)
     cases = expand(spec)
-    try:
-        for sub in ("records", "cases"):
-            (out / sub).mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise SweepError(
-            out, "--out", f"cannot write the sweep here: {error.strerror or error}"
-        ) from None
+    claim_folder(out, spec.path)
     unique = {}  # scene hash -> its first case: equal scenes run once
     for case in cases:
         unique.setdefault(case.digest, case)
