@@ -349,6 +349,7 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
         "integrators.h",
         "profiles.h",
         "stepper_driver.h",
+        "stepper_engine.h",
         "stepper_layout.h",
         "stepper_machines.h",
         "stepper_model.h",

@@ -77,23 +77,30 @@ def _compiled(source: Path) -> ctypes.CDLL | str:
         return f"the C stepper {source.name} is unavailable: {error}"
 
 
+def load(source: Path, create_arguments: int) -> Library:
+    """A compiled stepper of any model header (its create() takes create_arguments arrays
+    before the handle); raises StepperUnavailable."""
+    return _load(source, create_arguments)
+
+
 @cache
-def _load(source: Path) -> Library:
+def _load(source: Path, create_arguments: int = 18) -> Library:
     """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable, also
     for a library that loads but is not this stepper (a missing symbol, an unreadable layout)."""
     library = _compiled(source)
     if isinstance(library, str):
         raise StepperUnavailable(library)
     try:
-        return _bind(source, library)
+        return _bind(source, library, create_arguments)
     except (AttributeError, ValueError) as error:
         raise StepperUnavailable(
             f"the C stepper library of {source.name} is not that stepper ({error})"
         ) from None
 
 
-def _bind(source: Path, library: ctypes.CDLL) -> Library:
-    """The entry points and layout of a loaded stepper library."""
+def _bind(source: Path, library: ctypes.CDLL, create_arguments: int) -> Library:
+    """The entry points and layout of a loaded stepper library (its create() takes
+    create_arguments arrays before the handle)."""
     prefix = f"ancf_{source.stem}_"
     abi = getattr(library, f"{prefix}abi_version")()
     if abi != STEPPER_ABI_VERSION:
@@ -107,7 +114,7 @@ def _bind(source: Path, library: ctypes.CDLL) -> Library:
         for key, values in (part.split("=") for part in layout_fn().decode().split(";"))
     }
     create = getattr(library, f"{prefix}create")
-    create.argtypes = [ctypes.c_void_p] * 18 + [ctypes.POINTER(ctypes.c_void_p)]
+    create.argtypes = [ctypes.c_void_p] * create_arguments + [ctypes.POINTER(ctypes.c_void_p)]
     create.restype = ctypes.c_int
     run = getattr(library, f"{prefix}run")
     run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]

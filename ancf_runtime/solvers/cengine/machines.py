@@ -26,6 +26,19 @@ PROFILE_FIELDS = {
 }
 
 
+#: The config entries of the machines (stepper_layout.h); a model without machines sets them 0.
+MACHINE_CONFIG = (
+    "machines",
+    "damped",
+    "followers",
+    "line_elements",
+    "bodies",
+    "rigid",
+    "moments",
+    "servos",
+)
+
+
 def profiles_of(system: System) -> list[Profile | None]:
     """Every time profile the C engine evaluates (None: constant)."""
     profiles: list[Profile | None] = [ld.profile for ld in system.model.loads]
@@ -97,19 +110,7 @@ class Packer:
         system = self.system
         machines = system.machines
         kernels = np.zeros(len(self.layout["kernels"]), dtype=np.int64)
-        config = dict.fromkeys(
-            (
-                "machines",
-                "damped",
-                "followers",
-                "line_elements",
-                "bodies",
-                "rigid",
-                "moments",
-                "servos",
-            ),
-            0,
-        )
+        config = dict.fromkeys(MACHINE_CONFIG, 0)
         if machines is None:
             return config, kernels, np.zeros(1)
         data = [np.zeros(2 * system.n_elements)]

@@ -120,6 +120,7 @@
     NEXT(STABLE_STEP, "stable_step")        /* RK4: current stability limit, omega_max */   \
     NEXT(OMEGA_MAX, "omega_max")            /* and the time of its estimate */              \
     NEXT(T_ESTIMATE, "t_estimate")                                                          \
+    NEXT(FAIL_RATE, "fail_rate")            /* floating frame: the spin rate of a refused state */ \
     NEXT(DISSIPATED, "dissipated")          /* work of the damping forces */
 
 #define ANCF_INTEGRATORS(FIRST, NEXT)                                                       \
@@ -141,7 +142,8 @@
     NEXT(STRETCH, "stretch")                /* the monitor: |r'| > stretch_limit */         \
     NEXT(ENERGY_GROWTH, "energy_growth")    /* the monitor: the energy balance broke */     \
     NEXT(ENERGY_GAIN, "energy_gain")        /* the monitor: a step gained too much energy */ \
-    NEXT(MAX_STEPS, "max_steps")
+    NEXT(MAX_STEPS, "max_steps")                                                            \
+    NEXT(DEFLECTION, "deflection")          /* floating frame: tip deflection beyond its limit */
 
 /* The machines' generated kernels (addresses, in the kernels array of create()) and the
  * fields of their records in the machine_data array (stepper_machines.h). */
