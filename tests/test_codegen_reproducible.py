@@ -57,12 +57,15 @@ def test_output_is_byte_identical_across_hash_seeds(tmp_path: Path, seed: str) -
         env={"PYTHONHASHSEED": seed},
     )
     assert result.returncode == 0, result.stderr
-    # An on-demand variant is the same three files as a shipped one, and nothing else: its
-    # stepper includes the runtime's hand-written headers.
+    # An on-demand variant is the same files as a shipped one, and nothing else: its elastic
+    # kernels, its stepper (which includes the runtime's hand-written headers) and its damping
+    # kernels (loaded only by damped models).
     names = (
         "elastic_gl_exact_full.py",
         "elastic_gl_exact_full.c",
         "stepper_elastic_gl_exact_full.c",
+        "damping_gl_exact_full.py",
+        "damping_gl_exact_full.c",
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
     for name in names:
@@ -108,15 +111,21 @@ def test_generated_folder_holds_no_header() -> None:
 
 def test_every_engine_header_is_compiled_through_the_generated_steppers() -> None:
     """test_generated_c_compiles_without_warnings checks a header only through the steppers that
-    include it (directly or not): every header of the engine must be reached by every stepper."""
+    include it (directly or not): every ANCF stepper reaches every header but the floating
+    frame's model and core, the floating-frame stepper every header but the ANCF model, its
+    machines and profiles and its core, and both the shared loop (stepper_engine.h and what it
+    includes)."""
     headers = {p.name for p in CENGINE.glob("*.h")}
-    assert "stepper_core.h" in headers
+    ancf = {"stepper_core.h", "stepper_model.h", "stepper_machines.h", "profiles.h"}
+    frame = {"floating_frame_core.h", "floating_frame_model.h"}
+    assert ancf | frame | {"stepper_engine.h"} <= headers
     steppers = sorted(GENERATED.glob("stepper_*.c"))
-    assert len(steppers) >= 7
+    assert len(steppers) >= 8
     for source in steppers:
         reached = [name for name, _ in ccompile.included_headers(source, CENGINE)]
-        assert reached[0] == "stepper_core.h", source.name
-        assert set(reached) == headers, source.name
+        own, other = (frame, ancf) if source.name == "stepper_floating_frame.c" else (ancf, frame)
+        assert reached[0] in own and reached[0].endswith("_core.h"), source.name
+        assert set(reached) == headers - other, source.name
 
 
 def test_the_manifest_carries_the_contract() -> None:
@@ -137,10 +146,14 @@ def test_the_manifest_carries_the_contract() -> None:
     assert sorted(k for k in kernels if k.startswith("modal_")) == sorted(
         f"modal_{n}" for n in range(1, frame["max_modes"] + 1)
     )
+    assert sorted(k for k in kernels if k.startswith("hamiltonian_")) == sorted(
+        f"hamiltonian_{n}" for n in range(1, frame["max_modes"] + 1)
+    )
     assert manifest["common_module"] in manifest["modules"]
     for name, module in manifest["modules"].items():
         stepper = GENERATED / manifest["stepper_pattern"].format(module=name)
-        assert stepper.exists() == (module["variant"] is not None), name
+        has_stepper = module["variant"] is not None or name == frame["module"]
+        assert stepper.exists() == has_stepper, name
 
 
 def test_the_on_demand_entry_point_takes_plain_option_names(tmp_path: Path) -> None:
@@ -148,6 +161,8 @@ def test_the_on_demand_entry_point_takes_plain_option_names(tmp_path: Path) -> N
 
     written = generate_variant_files("green-lagrange", "linear", "full", tmp_path / "out")
     assert sorted(p.name for p in written) == [
+        "damping_gl_linear_full.c",
+        "damping_gl_linear_full.py",
         "elastic_gl_linear_full.c",
         "elastic_gl_linear_full.py",
         "stepper_elastic_gl_linear_full.c",

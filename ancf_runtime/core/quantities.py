@@ -96,7 +96,7 @@ def field_quantity(name: str, where: str) -> Quantity:
 
 
 def probe_quantity(probe: Probe) -> Quantity:
-    what = f"{probe.type.replace('_', ' ')} at {probe.at}"
+    what = f"{probe.type.replace('_', ' ')} at {probe.where}"
     return Quantity(what, probe.unit, (SAMPLE, f"probe_{probe.name}_component"), probe.components)
 
 

@@ -14,7 +14,7 @@ from dataclasses import MISSING
 from typing import Any
 
 from ...solvers.settings import OPTIONS_OF_ANALYSIS
-from .schema import BACKENDS, KEYS, REQUIRED, TABLE, TABLES, TYPES, scene_fields
+from .schema import BACKENDS, KEYS, PROFILE, REQUIRED, TABLE, TABLES, TYPES, scene_fields
 
 SCHEMA_ID = "https://ancf.invalid/scene.schema.json"
 
@@ -70,6 +70,11 @@ def table_schema(table: str) -> dict[str, Any]:
         path = f"{table}.{key}" if table else key
         if kind == TABLE:
             properties[key] = {**table_schema(path), "description": description}
+        elif kind == PROFILE:
+            properties[key] = {
+                "oneOf": [{"type": "number"}, table_schema("profile")],
+                "description": f"{description}: a number (a constant) or a profile table",
+            }
         elif kind == TABLES:
             properties[key] = {
                 "type": "array",

@@ -7,8 +7,10 @@ Every model that the dynamics core runs (ANCF beams here, the floating-frame bea
   (c_a, c_v, c_q) are given, the iteration matrix c_a dr/da + c_v dr/dv + c_q dr/dq in the
   storage of ``layout`` (dense, banded or sparse; LU, never Cholesky);
 - ``acceleration(q, v, t)``: the a that makes r zero (explicit methods, the first step);
-- ``energy_residual(...)``: the step equations of the energy-conserving scheme, whose discrete
-  gradient is the model's physics;
+- ``energy_residual(...)``: the step equations of the energy-conserving scheme in the unknown
+  q1 (with v1 = 2 (q1 - q0)/h - v0), whose discrete gradient is the model's physics: in
+  M (v1 - v0)/h for a constant mass (ANCF), in momenta (p1 - p0)/h for a configuration-dependent
+  one (the floating frame);
 - ``energies(q, v, t)`` and ``check(q, v, t)``: what the divergence monitor watches.
 
 The stepper logic (generalized-alpha, the energy-conserving midpoint rule, RK4, Dormand-Prince,
@@ -25,6 +27,7 @@ import numpy as np
 
 from ...core.element_inputs import kernel_inputs
 from ...core.linalg import Factorization, MatrixLayout
+from ...core.machines import load_energy_scale
 from ...core.model import N_DOF
 from ...core.probes import energies
 from ...core.results import SolverStats
@@ -137,10 +140,7 @@ class AncfProblem:
         system = self.system
         length = max(beam.length for beam in system.model.beams)
         mass = float(np.sum(system.density * system.area * system.length))
-        loads = sum(
-            float(np.hypot(*ld.value)) * length if ld.type == "force" else abs(ld.value)
-            for ld in system.model.loads
-        )
+        loads = sum(load_energy_scale(ld, system.model, length) for ld in system.model.loads)
         q0, v0 = self.initial_state()
         _, v_full = self.full(q0, v0, 0.0)
         kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
