@@ -145,10 +145,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _report(scene: Scene, result: Result, seconds: float, folder: Path, files: list[str]) -> str:
     steps = result.stats.steps
-    what = {"dynamic": f"{steps} steps", "static": f"{steps} load steps"}.get(
-        scene.analysis, f"{len(result.extra.get('frequencies_hz', []))} modes"
-    )
-    return f"ancf: {scene.analysis} ({result.method}) ok: {what} in {seconds:.3g} s; {len(files)} files in {folder}"
+    what = {
+        "dynamic": f"{steps} steps",
+        "static": f"{steps} load steps",
+        "buckling": f"{len(result.extra.get('buckling_factors', []))} buckling factors",
+    }.get(scene.analysis, f"{len(result.extra.get('frequencies_hz', []))} modes")
+    note = f" ({result.message})" if result.message else ""
+    return f"ancf: {scene.analysis} ({result.method}) ok: {what}{note} in {seconds:.3g} s; {len(files)} files in {folder}"
 
 
 # ---------------------------------------------------------------------------- check

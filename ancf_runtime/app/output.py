@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -28,6 +29,7 @@ RESULT_FILES = (
     "result.npz",
     "energy.csv",
     "modes.csv",
+    "buckling.csv",
     "summary.json",
     "trajectory.png",
     "probes.png",
@@ -35,6 +37,7 @@ RESULT_FILES = (
     "shapes.png",
     "load_displacement.png",
     "modes.png",
+    "buckling.png",
     "animation.gif",
 )
 
@@ -126,12 +129,29 @@ def write_modes_csv(folder: Path, result: Result) -> list[str]:
         ["mode [-]", "frequency [Hz]"],
         [np.arange(1, len(frequencies) + 1), frequencies],
     )
+    omega_squared = result.extra.get("omega_squared")
+    if omega_squared is not None and len(np.ravel(omega_squared)) == len(frequencies):
+        header.append("omega_squared [rad^2/s^2]")
+        columns.append(np.ravel(omega_squared))
     fraction = result.extra.get("axial_fraction")
     if fraction is not None and len(np.ravel(fraction)) == len(frequencies):
         header.append("axial_fraction [-]")
         columns.append(np.ravel(fraction))
     write_csv(folder / "modes.csv", header, columns)
     return ["modes.csv"]
+
+
+def write_buckling_csv(folder: Path, result: Result) -> list[str]:
+    factors = result.extra.get("buckling_factors")
+    if result.analysis != "buckling" or factors is None:
+        return []
+    factors = np.asarray(factors, float)
+    write_csv(
+        folder / "buckling.csv",
+        ["mode [-]", "load_factor [-]"],
+        [np.arange(1, len(factors) + 1), factors],
+    )
+    return ["buckling.csv"]
 
 
 def kernel_versions(system: System | None) -> dict[str, Any]:
@@ -177,7 +197,9 @@ def _method(scene: Scene, result: Result | None) -> str:
         return result.method
     if scene.dynamic is not None:
         return scene.dynamic.integrator
-    return {"static": "newton-load-stepping"}.get(scene.analysis, "eigh")
+    return {"static": "newton-load-stepping", "buckling": "linear-buckling"}.get(
+        scene.analysis, "shift-invert"
+    )
 
 
 def summary(
@@ -209,7 +231,7 @@ def summary(
         "independent_dofs": system.n if system is not None else None,
         "integrator": _method(scene, result),
         "backend": system.backend if system is not None else backend,
-        "settings": {**vars(scene.options), "backend": scene.backend, **vars(scene.output)},
+        "settings": {**asdict(scene.options), "backend": scene.backend, **vars(scene.output)},
         "statistics": result.stats.as_dict() if result is not None else {},
         "wall_time": wall_time,
         "samples": len(result.time) if result is not None else 0,
@@ -221,8 +243,9 @@ def summary(
         notes = {k: v for k, v in result.extra.items() if isinstance(v, (str, int, float, bool))}
         if notes:
             info["notes"] = notes
-    if result is not None and "frequencies_hz" in result.extra:
-        info["frequencies_hz"] = [float(f) for f in np.ravel(result.extra["frequencies_hz"])]
+    for name in ("frequencies_hz", "omega_squared", "buckling_factors"):
+        if result is not None and name in result.extra:
+            info[name] = [float(f) for f in np.ravel(result.extra[name])]
     return info
 
 
@@ -246,4 +269,5 @@ def write_results(folder: Path, result: Result) -> list[str]:
     files += write_probe_csvs(folder, result)
     files += write_energy_csv(folder, result)
     files += write_modes_csv(folder, result)
+    files += write_buckling_csv(folder, result)
     return files

@@ -32,7 +32,11 @@ ProgressCallback = Callable[[float, float, int], None]
 
 def require_solver(scene: Scene) -> None:
     """Refuse, as a scene error, an analysis whose solver module is not in this installation."""
-    needed = {"static": "solvers.static", "modes": "solvers.modal"}.get(scene.analysis)
+    needed = {
+        "static": "solvers.static",
+        "modes": "solvers.modal",
+        "buckling": "solvers.buckling",
+    }.get(scene.analysis)
     key = "analysis"
     if scene.dynamic is not None:
         from ..solvers.dynamics.registry import stepper_module
@@ -53,7 +57,7 @@ def require_solver(scene: Scene) -> None:
 
 def analyse(scene: Scene, system: System, progress: ProgressCallback | None = None) -> Result:
     """Stage 3: the scene's analysis on its system."""
-    from ..solvers.analyses import run_dynamic, run_modes, run_static
+    from ..solvers.analyses import run_buckling, run_dynamic, run_modes, run_static
 
     if scene.dynamic is not None:
         if scene.floating_frame is not None:
@@ -73,6 +77,8 @@ def analyse(scene: Scene, system: System, progress: ProgressCallback | None = No
         return run_dynamic(system, scene.dynamic, scene.probes, progress)
     if scene.analysis == "static":
         return run_static(system, scene.options, probes=scene.probes)
+    if scene.analysis == "buckling":
+        return run_buckling(system, scene.options, probes=scene.probes)
     return run_modes(system, scene.options, probes=scene.probes)
 
 

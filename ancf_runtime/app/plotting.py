@@ -217,11 +217,29 @@ def _load_displacement(plt: Any, folder: Path, scene: Scene, result: Result) -> 
     return _save(plt, figure, folder, "load_displacement.png")
 
 
+def _mode_keys(result: Result) -> tuple[str, str]:
+    """(shapes, values) keys of the result's modes: natural or buckling modes."""
+    if result.analysis == "buckling":
+        return "buckling_modes", "buckling_factors"
+    return "mode_shapes", "frequencies_hz"
+
+
+def _mode_caption(result: Result, k: int) -> str:
+    values = np.ravel(result.extra.get(_mode_keys(result)[1], []))
+    if k >= len(values):
+        return f"mode {k + 1}"
+    if result.analysis == "buckling":
+        return f"mode {k + 1}: load factor {values[k]:.5g}"
+    unstable = " (unstable)" if values[k] < 0 else ""
+    return f"mode {k + 1}: {values[k]:.4g} Hz{unstable}"
+
+
 def mode_vectors(result: Result) -> np.ndarray:
     """Mode shapes as full-coordinate rows (n_modes, n_full), whatever layout the solver used."""
     system = result.system
-    shapes = np.asarray(result.extra.get("mode_shapes", np.zeros((0, system.n_full))), float)
-    count = len(np.ravel(result.extra.get("frequencies_hz", [])))
+    shapes_key, values_key = _mode_keys(result)
+    shapes = np.asarray(result.extra.get(shapes_key, np.zeros((0, system.n_full))), float)
+    count = len(np.ravel(result.extra.get(values_key, [])))
     if shapes.ndim != 2:
         return np.zeros((0, system.n_full))
     if shapes.shape[0] != count and shapes.shape[1] == count:
@@ -245,7 +263,6 @@ def _mode_lines(result: Result, vectors: np.ndarray) -> tuple[list[np.ndarray], 
 
 def _modes(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
     vectors = mode_vectors(result)
-    frequencies = np.ravel(result.extra.get("frequencies_hz", []))
     if not len(vectors):
         return None
     count = len(vectors)
@@ -261,28 +278,26 @@ def _modes(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
         for b, d in zip(base, deformed, strict=True):
             axes.plot(*b[0].T, color="0.6", lw=1.5)
             axes.plot(*d[0].T, color="C0", lw=1.5)
-        axes.set_title(
-            f"mode {k + 1}: {frequencies[k]:.4g} Hz" if k < len(frequencies) else f"mode {k + 1}",
-            fontsize="medium",
-        )
+        axes.set_title(_mode_caption(result, k), fontsize="medium")
         axes.set_aspect("equal", adjustable="datalim")
         axes.grid(alpha=0.3)
-    figure.suptitle(f"Mode shapes: {scene.title}", fontsize="medium")
-    return _save(plt, figure, folder, "modes.png")
+    buckling = result.analysis == "buckling"
+    what = "Buckling modes" if buckling else "Mode shapes"
+    figure.suptitle(f"{what}: {scene.title}", fontsize="medium")
+    return _save(plt, figure, folder, "buckling.png" if buckling else "modes.png")
 
 
 # ---------------------------------------------------------------------------- animation
 def _frames(scene: Scene, result: Result) -> tuple[list[np.ndarray], list[str]]:
     """Centre lines of every frame and its caption."""
-    if result.analysis == "modes":
+    if result.analysis in ("modes", "buckling"):
         vectors = mode_vectors(result)
         if not len(vectors):
             return [], []
         _, scale = _mode_lines(result, vectors[:1])
         phases = np.linspace(0, 2 * np.pi, min(scene.output.frames, 48), endpoint=False)
         q = result.q[0] + scale * np.sin(phases)[:, None] * vectors[0]
-        f = np.ravel(result.extra.get("frequencies_hz", [np.nan]))[0]
-        return centre_lines(result.system, q), [f"mode 1: {f:.4g} Hz"] * len(phases)
+        return centre_lines(result.system, q), [_mode_caption(result, 0)] * len(phases)
     index = _instants(len(result.time), scene.output.frames)
     name, unit = ("load factor", "") if result.analysis == "static" else ("t", " s")
     return centre_lines(result.system, result.q[index]), [
@@ -346,7 +361,7 @@ def _draw_all(
 ) -> list[str]:
     written: list[str | None] = []
     if plots:
-        if result.analysis == "modes":
+        if result.analysis in ("modes", "buckling"):
             written.append(_modes(plt, folder, scene, result))
         else:
             if result.analysis == "dynamic":

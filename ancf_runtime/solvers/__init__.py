@@ -10,9 +10,11 @@ _EXPORTS = {
     "DynamicOptions": "settings",
     "StaticOptions": "settings",
     "ModalOptions": "settings",
+    "BucklingOptions": "settings",
     "run_dynamic": "analyses",
     "run_static": "analyses",
     "run_modes": "analyses",
+    "run_buckling": "analyses",
 }
 __all__ = sorted(_EXPORTS)
 

@@ -3,6 +3,10 @@
 Small vibrations about an equilibrium qbar0 obey M x'' + K x = 0 with the reduced mass M and the
 tangent stiffness K = df/dqbar at qbar0 (elastic stiffness plus the geometric stiffness of the
 preload and the load stiffness of moments), so the modes solve K phi = omega^2 M phi.
+
+The lowest modes come from shift-invert about a shift just below zero, never from eigh(K, M),
+whose absolute error eps * omega_max^2 swamps the first modes of slender beams; omega^2 keeps
+its sign, so an unstable state shows as unstable.
 """
 
 from __future__ import annotations
@@ -15,55 +19,76 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from ..core.system import System
+from .inertia import ROUND_OFF, negative_eigenvalues, stiffness_scale
 
-DENSE_LIMIT = 2000  # reduced unknowns up to which the dense generalized eigensolver is used
-RIGID_TOLERANCE = 1e-12  # negative omega^2 this small against the stiffness scale: rigid modes
+DENSE_LIMIT = 2000  # reduced unknowns up to which the dense shift-invert solver is used
 QUADRATURE_POINTS = 5  # Gauss points per element of the energy split (exact for v^2, v cubic)
-INVERSE_SHIFT = 1e-10  # fallback shift, relative to the stiffness scale, when K itself is singular
+#: The first shift of shift-invert, sigma = -SHIFT * scale: below the rigid-body modes and far
+#: below the stiffness scale. The second, -omega_e^2 / 2 with omega_e^2 the first omega^2 beyond
+#: round-off, is at least omega_e^2 / 2 away from every eigenvalue, so the lowest modes keep their
+#: relative accuracy however stiff the axial modes are (rigid modes stay at round-off of it).
+SHIFT = 1e-8
+REFINE = 10.0  # a second pass when the first shift is this far from -omega_e^2 / 2 (either way)
 
 
 @dataclass(frozen=True)
 class ModalSolution:
-    """The lowest modes, sorted by frequency.
+    """The lowest modes, sorted by omega^2.
 
-    An eigenvalue omega^2 < 0 (an unstable, e.g. buckled, configuration) is reported as a
-    negative angular frequency -sqrt(-omega^2): its magnitude is the growth rate.
+    omega^2 keeps its sign: an eigenvalue below -ROUND_OFF * scale is an unstable direction
+    (e.g. a buckled configuration), reported as a negative angular frequency -sqrt(-omega^2)
+    whose magnitude is the growth rate. |omega^2| within that round-off (rigid-body modes) has
+    the frequency 0.
     """
 
-    frequencies_hz: np.ndarray  # (modes,)
-    angular_frequencies: np.ndarray  # (modes,) rad/s
-    eigenvalues: np.ndarray  # (modes,) omega^2, rigid modes clipped to 0
+    frequencies_hz: np.ndarray  # (modes,) signed: negative for unstable modes
+    angular_frequencies: np.ndarray  # (modes,) rad/s, signed
+    eigenvalues: np.ndarray  # (modes,) omega^2 (rad^2/s^2) as computed, sign kept
     shapes: np.ndarray  # (modes, n_full) D phi: full-coordinate shapes, no constraint part
     reduced_shapes: np.ndarray  # (modes, n) phi, mass-normalized: phi^T M phi = 1
     axial_fraction: np.ndarray  # (modes,) share of kinetic energy along the beam axis, in [0, 1]
     qbar: np.ndarray  # the configuration linearized about
     load_factor: float
+    negative_eigenvalues: int = 0  # every omega^2 below -round_off, also beyond `modes`
+    round_off: float = 0.0  # rad^2/s^2: |omega^2| within this is zero (rigid-body modes)
+
+    @property
+    def omega_squared(self) -> np.ndarray:
+        """omega^2 of each mode (rad^2/s^2), negative for unstable modes."""
+        return self.eigenvalues
+
+    @property
+    def unstable(self) -> np.ndarray:
+        """True for each mode whose omega^2 is negative beyond round-off."""
+        return self.eigenvalues < -self.round_off
 
     def bending(self, threshold: float = 0.5) -> np.ndarray:
         """Indices of the modes that move mostly across the beam axis (bending and rigid rotation)."""
         return np.flatnonzero(self.axial_fraction < threshold)
 
 
-def _stiffness_scale(k: sps.spmatrix, m: sps.spmatrix) -> float:
-    """max K_ii / M_ii, about the largest eigenvalue: the round-off scale of omega^2."""
-    return float(
-        np.max(np.abs(k.diagonal()) / np.maximum(np.abs(m.diagonal()), np.finfo(float).tiny))
-    )
-
-
-def _dense_modes(k: np.ndarray, m: np.ndarray, modes: int) -> tuple[np.ndarray, np.ndarray]:
-    return scipy.linalg.eigh(k, m, subset_by_index=[0, modes - 1])
+def _dense_modes(
+    k: np.ndarray, m: np.ndarray, modes: int, sigma: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Shift-invert in dense form: C = R (K - sigma M)^-1 R^T with M = R^T R has the eigenvalues
+    mu = 1/(omega^2 - sigma) and the vectors R phi; eigh's error eps max|mu| is then relative to
+    the modes nearest sigma (the lowest), not eps omega_max^2 as in eigh(K, M)."""
+    r = scipy.linalg.cholesky(m, lower=False, check_finite=False)
+    lu = scipy.linalg.lu_factor(k - sigma * m, check_finite=False)
+    c = r @ scipy.linalg.lu_solve(lu, r.T, check_finite=False)
+    mu, y = scipy.linalg.eigh((c + c.T) * 0.5, check_finite=False)
+    keep = mu != 0.0
+    values = sigma + 1.0 / mu[keep]
+    order = np.argsort(values)[:modes]
+    vectors = scipy.linalg.solve_triangular(r, y[:, keep][:, order], check_finite=False)
+    return values[order], vectors
 
 
 def _sparse_modes(
-    k: sps.csc_matrix, m: sps.csc_matrix, modes: int, scale: float
+    k: sps.csc_matrix, m: sps.csc_matrix, modes: int, sigma: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Shift-invert Lanczos about sigma = 0 (the lowest modes are nearest); if K is exactly
-    singular (free rigid-body motion), about a tiny negative shift, which keeps the order."""
-    try:
-        values, vectors = spla.eigsh(k, k=modes, M=m, sigma=0.0, which="LM")
-    except RuntimeError:
-        values, vectors = spla.eigsh(k, k=modes, M=m, sigma=-INVERSE_SHIFT * scale, which="LM")
+    """Shift-invert Lanczos (ARPACK) about sigma, just below zero: the nearest are the lowest."""
+    values, vectors = spla.eigsh(k, k=modes, M=m, sigma=sigma, which="LM")
     order = np.argsort(values)
     return values[order], vectors[:, order]
 
@@ -122,10 +147,12 @@ def solve_modes(
 
     Linearized about the stress-free reference (qbar None, loads off) or about a given static
     configuration qbar (loads at `load_factor`, default 1: the end of a static solve), so
-    preloads enter through the geometric stiffness. K is symmetrized. Up to 2000 reduced unknowns
-    the dense generalized problem is solved by scipy.linalg.eigh(K, M); above that by sparse
-    shift-invert Lanczos (scipy.sparse.linalg.eigsh) about sigma = 0. Tiny negative eigenvalues of
-    rigid-body modes are clipped to 0.
+    preloads enter through the geometric stiffness. K is symmetrized. The modes come from
+    shift-invert about sigma = -SHIFT * scale (scale = max K_ii / M_ii, about omega_max^2), then,
+    unless it was close already, about -omega_e^2 / 2 (omega_e^2 the smallest |omega^2| beyond
+    round-off): in dense form up to DENSE_LIMIT reduced unknowns, by sparse Lanczos
+    (scipy.sparse.linalg.eigsh) above. omega^2 keeps its sign; negative_eigenvalues counts every unstable direction (the
+    inertia of K + round_off M).
     """
     if not 1 <= modes <= system.n:
         raise ValueError(
@@ -143,14 +170,27 @@ def solve_modes(
     stiffness = system.layout.to_sparse(storage)
     stiffness = ((stiffness + stiffness.T) / 2.0).tocsc()
     mass = system.mass.tocsc()
-    scale = _stiffness_scale(stiffness, mass)
+    scale = stiffness_scale(stiffness, mass)
+    round_off = ROUND_OFF * scale
     if system.n <= DENSE_LIMIT or modes >= system.n - 1:  # ARPACK needs modes < n - 1
-        values, vectors = _dense_modes(stiffness.toarray(), mass.toarray(), modes)
+        dense = (stiffness.toarray(), mass.toarray())
+
+        def solve(sigma: float) -> tuple[np.ndarray, np.ndarray]:
+            return _dense_modes(*dense, modes, sigma)
     else:
-        values, vectors = _sparse_modes(stiffness, mass, modes, scale)
-    values = np.where((values < 0) & (values > -RIGID_TOLERANCE * scale), 0.0, values)
+
+        def solve(sigma: float) -> tuple[np.ndarray, np.ndarray]:
+            return _sparse_modes(stiffness, mass, modes, sigma)
+
+    sigma = -SHIFT * scale
+    values, vectors = solve(sigma)
+    elastic = np.abs(values[np.abs(values) > round_off])
+    if len(elastic):
+        better = -0.5 * float(elastic.min())
+        if not 1.0 / REFINE < better / sigma < REFINE:
+            values, vectors = solve(better)
     vectors = _normalize(vectors, mass)
-    omega = np.sign(values) * np.sqrt(np.abs(values))
+    omega = np.where(np.abs(values) > round_off, np.sign(values) * np.sqrt(np.abs(values)), 0.0)
     shapes = (system.D @ vectors).T.copy()
     fraction = axial_fraction(system, system.expand(qbar, 0.0), shapes)
     return ModalSolution(
@@ -162,4 +202,6 @@ def solve_modes(
         fraction,
         qbar,
         float(load_factor),
+        negative_eigenvalues(stiffness, mass),
+        round_off,
     )

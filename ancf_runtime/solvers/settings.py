@@ -14,10 +14,11 @@ from typing import Any
 
 from ..core.errors import OptionError
 
-ANALYSES = ("dynamic", "static", "modes")
+ANALYSES = ("dynamic", "static", "modes", "buckling")
 INTEGRATORS = ("generalized-alpha", "energy-conserving", "rk4", "adaptive-explicit", "radau")
 NEWTON_MODES = ("full", "modified")
 ENGINES = ("auto", "c", "python")  # auto: the C engine when the system qualifies
+ABOUT = ("reference", "static")  # what modes and buckling linearize about
 
 
 def setting(default: Any, doc: str, unit: str = "", **checks: Any) -> Any:
@@ -30,6 +31,10 @@ def check_settings(options: Any) -> None:
     """Check every field against its metadata; raises OptionError naming the field."""
     for f in fields(options):
         value, meta = getattr(options, f.name), f.metadata
+        if "nested" in meta:  # settings of another analysis, checked by their own class
+            if not isinstance(value, meta["nested"]):
+                raise OptionError(f"{f.name} must be {meta['nested'].__name__}", f.name)
+            continue
         if "choices" in meta:
             if value not in meta["choices"]:
                 what = meta.get("what", f.name.replace("_", " "))
@@ -164,20 +169,67 @@ class StaticOptions:
     min_increment: float = setting(
         1e-6, "smallest load increment before the solve fails", positive=True, scene=False
     )
+    max_load_step: float = setting(
+        1.0, "largest load-factor increment of a step", positive=True, maximum=1.0
+    )
+    follow_unstable: bool = setting(
+        False,
+        "accept an unstable final state (negative eigenvalues of the tangent) instead of failing",
+        boolean=True,
+    )
+
+    def __post_init__(self) -> None:
+        check_settings(self)
+
+
+#: The static solve of about = "static": its [solver] keys are the static analysis's own.
+NESTED_STATIC = {
+    "doc": "the static solve of about = static",
+    "nested": StaticOptions,
+    "scene": False,
+}
+
+
+@dataclass(frozen=True)
+class ModalOptions:
+    """Natural frequencies and mode shapes, about the reference or a static equilibrium."""
+
+    modes: int = setting(6, "number of the lowest modes", integer=True, minimum=1, maximum=10_000)
+    about: str = setting(
+        "reference",
+        "linearize about the stress-free reference, or first solve the static equilibrium under "
+        "the loads (prestress, sag, preload) and linearize about it",
+        choices=ABOUT,
+    )
+    static: StaticOptions = field(default_factory=StaticOptions, metadata=NESTED_STATIC)
 
     def __post_init__(self) -> None:
         check_settings(self)
 
 
 @dataclass(frozen=True)
-class ModalOptions:
-    """Natural frequencies and mode shapes."""
+class BucklingOptions:
+    """Linear buckling: the critical load factors of the loads and their mode shapes."""
 
-    modes: int = setting(6, "number of the lowest modes", integer=True, minimum=1, maximum=10_000)
+    modes: int = setting(
+        6, "number of the lowest buckling factors", integer=True, minimum=1, maximum=10_000
+    )
+    about: str = setting(
+        "reference",
+        "the pre-buckling state: the stress-free reference, or the static equilibrium under the "
+        "full loads",
+        choices=ABOUT,
+    )
+    static: StaticOptions = field(default_factory=StaticOptions, metadata=NESTED_STATIC)
 
     def __post_init__(self) -> None:
         check_settings(self)
 
 
-OPTIONS_OF_ANALYSIS = {"dynamic": DynamicOptions, "static": StaticOptions, "modes": ModalOptions}
-AnalysisOptions = DynamicOptions | StaticOptions | ModalOptions
+OPTIONS_OF_ANALYSIS = {
+    "dynamic": DynamicOptions,
+    "static": StaticOptions,
+    "modes": ModalOptions,
+    "buckling": BucklingOptions,
+}
+AnalysisOptions = DynamicOptions | StaticOptions | ModalOptions | BucklingOptions

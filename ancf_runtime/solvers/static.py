@@ -6,6 +6,13 @@ coordinates. Large deflections need small steps where the geometry changes fast 
 ones elsewhere, so the step grows after easy convergence and halves on failure. The Newton
 matrix is factored by LU (never Cholesky): it loses definiteness near buckling and under
 compression.
+
+Every converged state is checked (see :mod:`.equilibrium`): a stretch |r'| beyond the dynamic
+solvers' limit stops the solve, and the number of negative eigenvalues of the tangent
+stiffness is recorded. A step across which that number changes is halved until it is shorter
+than STABILITY_RESOLUTION, so load stepping cannot jump over the knee of a path onto an
+unstable branch, and the load factor where stability is lost is known to that resolution. An
+unstable final state fails the solve unless `follow_unstable`.
 """
 
 from __future__ import annotations
@@ -13,19 +20,21 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..core.linalg import SingularMatrix
 from ..core.system import System
+from .equilibrium import first_loss, negative_count, stretch_failure, unstable_final_message
 
 EASY_ITERATIONS = 4  # a step that converges in at most this many iterations lets the step grow
 GROWTH = 1.5
 DIVERGENCE = 1.0e3  # a Newton increment this many state scales long means the iteration diverged
 ROUND_OFF = 1.0e-12  # an increment this small relative to the state is round-off
 END_SNAP = 1.0e-12  # a load factor this close to 1 is 1
+STABILITY_RESOLUTION = 1.0e-4  # load increment below which a change of stability is accepted
 
 
 @dataclass(frozen=True)
@@ -55,6 +64,11 @@ class StaticSolution:
     message: str
     stats: StaticStats
     records: tuple[Any, ...] = ()  # what `record` returned at every sample
+    #: negative eigenvalues of the tangent stiffness at every sample (0: stable)
+    negative_eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    #: arc-length continuation: the scaled path length at every sample (0 at the start)
+    path_length: np.ndarray | None = None
+    method: str = "newton-load-stepping"
 
     @property
     def ok(self) -> bool:
@@ -64,6 +78,16 @@ class StaticSolution:
     def final(self) -> np.ndarray:
         """Full coordinates of the last converged state."""
         return self.q[-1]
+
+    def extra(self) -> dict[str, Any]:
+        """What a Result keeps of the path: result.npz arrays and scalar notes."""
+        out: dict[str, Any] = {"negative_eigenvalues": self.negative_eigenvalues}
+        if self.path_length is not None:
+            out["path_length"] = self.path_length
+        loss = first_loss(self.load_factor, self.negative_eigenvalues)
+        if loss is not None:
+            out["stability_lost_at"] = loss.first_unstable
+        return out
 
 
 @dataclass
@@ -76,6 +100,7 @@ class _Newton:
     factorizations: int
     evaluations: int  # residual evaluations, each with its Jacobian
     reason: str = ""
+    storage: np.ndarray | None = None  # the tangent stiffness at the converged state
 
 
 def _converged_increment(dq: np.ndarray, qbar: np.ndarray, tolerance: float) -> bool:
@@ -124,7 +149,7 @@ def _newton(
         norm = float(np.linalg.norm(force))
         decreased = norm < start_norm or _converged_increment(dq, qbar, ROUND_OFF)
         if math.isfinite(norm) and decreased and _converged_increment(dq, qbar, tolerance):
-            return _Newton(True, qbar, iteration, factorizations, evaluations)
+            return _Newton(True, qbar, iteration, factorizations, evaluations, storage=storage)
     return failed(max_iterations, f"no convergence in {max_iterations} iterations")
 
 
@@ -145,7 +170,16 @@ def _failure_message(load_factor: float, increment: float, reason: str, load_ste
         f"static solve stopped at load factor {load_factor:.6g} of 1: {reason}, and the load "
         f"increment fell to {increment:.3g}, below min_increment. Try more load_steps (now {load_steps}), "
         "more elements, or reduced quadrature (Formulation(quadrature='reduced')) against locking, "
-        f"or a larger max_iterations.{hint}"
+        'a larger max_iterations, or continuation = "arc-length" if the path has a limit point '
+        f"there.{hint}"
+    )
+
+
+def stretch_message(load_factor: float, reason: str) -> str:
+    """A converged state that no beam survives: the solve stops there."""
+    return (
+        f"static solve stopped at load factor {load_factor:.6g}: {reason}. The loads are too "
+        "large for the beam's axial stiffness; results up to the last physical state are kept."
     )
 
 
@@ -156,6 +190,8 @@ def solve_static(
     tolerance: float = 1e-8,
     max_iterations: int = 25,
     min_increment: float = 1e-6,
+    max_load_step: float = 1.0,
+    follow_unstable: bool = False,
     record: Callable[[float, np.ndarray], Any] | None = None,
 ) -> StaticSolution:
     """Equilibrium path of `system` from the reference (lambda = 0) to the full loads (lambda = 1).
@@ -163,19 +199,26 @@ def solve_static(
     Newton's method per load step, starting with increment 1/load_steps. A failed step (no
     convergence, non-finite values, singular matrix, divergence) is retried from the last
     converged state with half the increment; a step that converged in at most 4 iterations grows
-    the next increment 1.5x. Below `min_increment` the solve stops with status "failed" and keeps
-    what converged. `record(load_factor, qbar)`, if given, is called at every converged state and
-    its results are kept in `records`.
+    the next increment 1.5x, up to max_load_step. A step across which the number of negative
+    eigenvalues of the tangent changes is halved too, down to STABILITY_RESOLUTION. Below
+    `min_increment`, on a stretch |r'| beyond the limit, or (unless follow_unstable) at an
+    unstable final state the solve stops with status "failed" and keeps what converged.
+    `record(load_factor, qbar)`, if given, is called at every converged state and its results
+    are kept in `records`.
     """
     if load_steps < 1:
         raise ValueError(f"load_steps must be >= 1, got {load_steps}")
-    if not (tolerance > 0 and min_increment > 0 and max_iterations >= 1):
-        raise ValueError("tolerance and min_increment must be positive and max_iterations >= 1")
+    if not (tolerance > 0 and min_increment > 0 and max_iterations >= 1 and max_load_step > 0):
+        raise ValueError(
+            "tolerance, min_increment and max_load_step must be positive and max_iterations >= 1"
+        )
     clock = time.perf_counter()
     qbar0 = system.initial_state()[0]
     history: list[tuple[float, np.ndarray]] = [(0.0, qbar0)]
+    _, storage0 = system.residual(qbar0, 0.0, load_factor=0.0, jacobian=True)
+    negative = [negative_count(system, storage0)]
     records = [record(0.0, qbar0.copy())] if record is not None else []
-    lam, increment = 0.0, 1.0 / load_steps
+    lam, increment = 0.0, min(1.0 / load_steps, max_load_step)
     rejected = iterations = factorizations = evaluations = 0
     status, message = "ok", "converged to the full load"
     while lam < 1.0:
@@ -186,9 +229,11 @@ def solve_static(
         iterations += result.iterations
         factorizations += result.factorizations
         evaluations += result.evaluations
-        if not result.converged:
+        count = negative_count(system, result.storage) if result.converged else 0
+        crossed = result.converged and count != negative[-1]
+        if not result.converged or (crossed and target - lam > STABILITY_RESOLUTION):
             rejected += 1
-            increment /= 2.0
+            increment = (target - lam) / 2.0
             if increment < min_increment:
                 status, message = (
                     "failed",
@@ -196,14 +241,23 @@ def solve_static(
                 )
                 break
             continue
+        unphysical = stretch_failure(system, result.qbar)
+        if unphysical:
+            status, message = "failed", stretch_message(target, unphysical)
+            break
         lam = target
         history.append((lam, result.qbar))
+        negative.append(count)
         if record is not None:
             records.append(record(lam, result.qbar.copy()))
-        if result.iterations <= EASY_ITERATIONS:
+        if result.iterations <= EASY_ITERATIONS and not crossed:
             increment *= GROWTH
+        increment = min(increment, max_load_step)
         increment = min(increment, 1.0 - lam) if lam < 1.0 else increment
     load_factor = np.array([h[0] for h in history])
+    counts = np.array(negative, dtype=int)
+    if status == "ok" and counts[-1] > 0 and not follow_unstable:
+        status, message = "failed", unstable_final_message(load_factor, counts, "load")
     qbar = np.array([h[1] for h in history])
     q = np.array([system.expand(x, 0.0) for x in qbar])
     stats = StaticStats(
@@ -215,4 +269,6 @@ def solve_static(
         force_evaluations=evaluations,
         wall_time=time.perf_counter() - clock,
     )
-    return StaticSolution(load_factor, qbar, q, status, message, stats, tuple(records))
+    return StaticSolution(
+        load_factor, qbar, q, status, message, stats, tuple(records), negative_eigenvalues=counts
+    )

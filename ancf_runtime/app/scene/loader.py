@@ -14,7 +14,7 @@ import hashlib
 import json
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -104,6 +104,12 @@ def _options(root: Table, analysis: str, every: int) -> AnalysisOptions:
     if analysis == "dynamic":
         values["every"] = every
     try:
+        for f in fields(cls):  # nested settings: the static solve of modes about a static state
+            nested = f.metadata.get("nested")
+            if nested is not None:
+                values[f.name] = nested(
+                    **{g.name: read[g.name] for g in scene_fields(nested) if g.name in read}
+                )
         return cls(**values)
     except OptionError as error:
         raise s.error(error.field, str(error)) from None
@@ -233,7 +239,7 @@ def build_system(scene: Scene, backend: str | None = None) -> System:
     except ValueError as error:
         raise SceneError(scene.path, "model", str(error)) from None
     modes = getattr(scene.options, "modes", None)
-    if scene.analysis == "modes" and modes > system.n:
+    if scene.analysis in ("modes", "buckling") and modes > system.n:
         raise SceneError(
             scene.path,
             "solver.modes",
