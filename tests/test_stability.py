@@ -85,7 +85,7 @@ def test_straight_column_above_the_euler_load_is_reported_unstable() -> None:
     assert solution.status == "failed"
     lost = solution.extra()["stability_lost_at"]
     assert lost == pytest.approx(1 / 1.15, abs=2 * STABILITY_RESOLUTION)
-    assert "unstable" in solution.message and f"load factor {lost:.6g}" in solution.message
+    assert "unstable" in solution.message and f"and {lost:.6g} (unstable)" in solution.message
     assert "follow_unstable" in solution.message
     followed = solve_static(system, follow_unstable=True)
     assert followed.ok and followed.negative_eigenvalues[-1] == 1

@@ -186,25 +186,39 @@ def _energy(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
     return _save(plt, figure, folder, "energy.png")
 
 
+def _largest_displacement(result: Result) -> np.ndarray:
+    """max over the nodes of |r - r(0)| at every sample (m): the path's abscissa without probes."""
+    nodes = result.q.reshape(len(result.q), -1, 4)[:, :, :2]
+    return np.linalg.norm(nodes - nodes[:1], axis=2).max(axis=1)
+
+
 def _load_displacement(plt: Any, folder: Path, scene: Scene, result: Result) -> str | None:
-    """Load factor against each probe (position probes as displacements), one panel per probe."""
+    """Load factor against each probe (position probes as displacements), one panel per probe,
+    or against the largest nodal displacement without probes; unstable samples (a negative
+    eigenvalue of the tangent stiffness) are marked."""
     specs = [p for p in result.probe_specs if p.name in result.probes]
-    if not specs:
-        return None
+    panels = max(len(specs), 1)
     figure, grid = plt.subplots(
-        1, len(specs), figsize=(3.4 * len(specs) + 0.6, 4.0), sharey=True, squeeze=False
+        1, panels, figsize=(3.4 * panels + 0.6, 4.0), sharey=True, squeeze=False
     )
-    for axes, probe in zip(grid[0], specs, strict=True):
+    negative = np.asarray(result.extra.get("negative_eigenvalues", []))
+    unstable = negative > 0 if len(negative) == len(result.time) else np.zeros(0, bool)
+
+    def draw(axes: Any, x: np.ndarray, label: str) -> None:
+        axes.plot(x, result.time, marker=".", label=label)
+        if unstable.any():
+            axes.plot(x[unstable], result.time[unstable], "rx", ms=5)
+
+    if not specs:
+        draw(grid[0, 0], _largest_displacement(result), "max |u|")
+        grid[0, 0].set(xlabel="largest nodal displacement [m]")
+        grid[0, 0].grid(alpha=0.3)
+    for axes, probe in zip(grid[0], specs, strict=False):
         values = result.probes[probe.name]
         moved = probe.type == "position"
         for c, component in enumerate(probe.components):
             shift = values[0, c] if moved else 0.0
-            axes.plot(
-                values[:, c] - shift,
-                result.time,
-                marker=".",
-                label=("d" if moved else "") + component,
-            )
+            draw(axes, values[:, c] - shift, ("d" if moved else "") + component)
         what = "displacement" if moved else probe.type.replace("_", " ")
         axes.set(xlabel=f"{probe.name} {what} [{probe.unit}]")
         axes.set_title(
@@ -213,7 +227,8 @@ def _load_displacement(plt: Any, folder: Path, scene: Scene, result: Result) -> 
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
     grid[0, 0].set_ylabel("load factor [-]")
-    figure.suptitle(f"Load-displacement: {scene.title}", fontsize="medium")
+    note = " (x: unstable)" if unstable.any() else ""
+    figure.suptitle(f"Load-displacement: {scene.title}{note}", fontsize="medium")
     return _save(plt, figure, folder, "load_displacement.png")
 
 

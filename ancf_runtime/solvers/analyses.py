@@ -18,6 +18,7 @@ import numpy as np
 from ..core.probes import Probe
 from ..core.results import Result, SolverStats, build_result
 from ..core.system import System
+from .continuation import solve_arc_length
 from .dynamics import run_dynamic
 from .settings import BucklingOptions, DynamicOptions, ModalOptions, StaticOptions
 from .static import StaticSolution, solve_static
@@ -36,6 +37,17 @@ __all__ = [
 
 def solve_equilibrium(system: System, options: StaticOptions) -> StaticSolution:
     """The static equilibrium path under the full loads, by the options' path following."""
+    if options.continuation == "arc-length":
+        return solve_arc_length(
+            system,
+            load_steps=options.load_steps,
+            tolerance=options.tolerance,
+            max_iterations=options.max_iterations,
+            min_increment=options.min_increment,
+            max_load_step=options.max_load_step,
+            follow_unstable=options.follow_unstable,
+            max_steps=options.max_steps,
+        )
     return solve_static(
         system,
         load_steps=options.load_steps,
@@ -44,6 +56,7 @@ def solve_equilibrium(system: System, options: StaticOptions) -> StaticSolution:
         min_increment=options.min_increment,
         max_load_step=options.max_load_step,
         follow_unstable=options.follow_unstable,
+        max_steps=options.max_steps,
     )
 
 
@@ -64,10 +77,11 @@ def run_static(
     probes: tuple[Probe, ...] = (),
     **settings: Any,
 ) -> Result:
-    """Static equilibrium under the full loads, by Newton with adaptive load stepping.
+    """Static equilibrium under the full loads, by Newton with adaptive load stepping or
+    arc-length continuation (continuation = "arc-length").
 
-    options, or its fields as keywords (load_steps, tolerance, max_iterations, max_load_step,
-    follow_unstable, ...). The result holds the stability of every sample
+    options, or its fields as keywords (continuation, load_steps, tolerance, max_iterations,
+    max_load_step, follow_unstable, max_steps, ...). The result holds the stability of every sample
     (extra["negative_eigenvalues"]).
     """
     options = options or StaticOptions(**settings)

@@ -54,8 +54,8 @@ def unstable_final_message(load_factor: np.ndarray, negative: np.ndarray, contin
         where = "it was unstable from the first sample on"
     else:
         where = (
-            f"stability was lost at load factor {loss.first_unstable:.6g} (the last stable "
-            f"state is at {loss.last_stable:.6g})"
+            f"stability was lost between load factor {loss.last_stable:.6g} (stable) and "
+            f"{loss.first_unstable:.6g} (unstable)"
         )
     hint = (
         'continuation = "arc-length" to follow the path past a limit point, '

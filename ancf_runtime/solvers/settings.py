@@ -19,6 +19,7 @@ INTEGRATORS = ("generalized-alpha", "energy-conserving", "rk4", "adaptive-explic
 NEWTON_MODES = ("full", "modified")
 ENGINES = ("auto", "c", "python")  # auto: the C engine when the system qualifies
 ABOUT = ("reference", "static")  # what modes and buckling linearize about
+CONTINUATIONS = ("load", "arc-length")  # how a static analysis follows its path
 
 
 def setting(default: Any, doc: str, unit: str = "", **checks: Any) -> Any:
@@ -157,8 +158,13 @@ class DynamicOptions:
 
 @dataclass(frozen=True)
 class StaticOptions:
-    """Static equilibrium by Newton with adaptive load stepping."""
+    """Static equilibrium by Newton with adaptive load stepping or arc-length continuation."""
 
+    continuation: str = setting(
+        "load",
+        "path following: load stepping, or arc-length continuation through limit points",
+        choices=CONTINUATIONS,
+    )
     load_steps: int = setting(
         10, "initial load increment 1/load_steps", integer=True, minimum=1, maximum=1_000_000
     )
@@ -176,6 +182,13 @@ class StaticOptions:
         False,
         "accept an unstable final state (negative eigenvalues of the tangent) instead of failing",
         boolean=True,
+    )
+    max_steps: int = setting(
+        10_000,
+        "the static solve stops, failed, after this many converged steps",
+        integer=True,
+        minimum=1,
+        maximum=10**9,
     )
 
     def __post_init__(self) -> None:

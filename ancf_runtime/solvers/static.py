@@ -91,7 +91,7 @@ class StaticSolution:
 
 
 @dataclass
-class _Newton:
+class NewtonOutcome:
     """Outcome of one Newton solve at a fixed load factor."""
 
     converged: bool
@@ -103,18 +103,18 @@ class _Newton:
     storage: np.ndarray | None = None  # the tangent stiffness at the converged state
 
 
-def _converged_increment(dq: np.ndarray, qbar: np.ndarray, tolerance: float) -> bool:
+def converged_increment(dq: np.ndarray, qbar: np.ndarray, tolerance: float) -> bool:
     """Increment small relative to the state: max|dq| <= tol * max(1, max|qbar|)."""
     return float(np.max(np.abs(dq))) <= tolerance * max(1.0, float(np.max(np.abs(qbar))))
 
 
-def _newton(
+def newton_at_load(
     system: System,
     qbar: np.ndarray,
     load_factor: float,
     tolerance: float,
     max_iterations: int,
-) -> _Newton:
+) -> NewtonOutcome:
     """Newton iterations on f(qbar, lambda) = 0 from the predictor `qbar`.
 
     Converged when the increment is small relative to the state and the residual has dropped
@@ -128,8 +128,8 @@ def _newton(
     start_norm = float(np.linalg.norm(force))
     state_scale = max(1.0, float(np.max(np.abs(qbar))))
 
-    def failed(iterations: int, reason: str) -> _Newton:
-        return _Newton(False, qbar, iterations, factorizations, evaluations, reason)
+    def failed(iterations: int, reason: str) -> NewtonOutcome:
+        return NewtonOutcome(False, qbar, iterations, factorizations, evaluations, reason)
 
     for iteration in range(1, max_iterations + 1):
         if not (np.all(np.isfinite(force)) and np.all(np.isfinite(storage))):
@@ -147,9 +147,11 @@ def _newton(
         force, storage = system.residual(qbar, 0.0, load_factor=load_factor, jacobian=True)
         evaluations += 1
         norm = float(np.linalg.norm(force))
-        decreased = norm < start_norm or _converged_increment(dq, qbar, ROUND_OFF)
-        if math.isfinite(norm) and decreased and _converged_increment(dq, qbar, tolerance):
-            return _Newton(True, qbar, iteration, factorizations, evaluations, storage=storage)
+        decreased = norm < start_norm or converged_increment(dq, qbar, ROUND_OFF)
+        if math.isfinite(norm) and decreased and converged_increment(dq, qbar, tolerance):
+            return NewtonOutcome(
+                True, qbar, iteration, factorizations, evaluations, storage=storage
+            )
     return failed(max_iterations, f"no convergence in {max_iterations} iterations")
 
 
@@ -192,6 +194,7 @@ def solve_static(
     min_increment: float = 1e-6,
     max_load_step: float = 1.0,
     follow_unstable: bool = False,
+    max_steps: int = 10_000,
     record: Callable[[float, np.ndarray], Any] | None = None,
 ) -> StaticSolution:
     """Equilibrium path of `system` from the reference (lambda = 0) to the full loads (lambda = 1).
@@ -201,8 +204,8 @@ def solve_static(
     converged state with half the increment; a step that converged in at most 4 iterations grows
     the next increment 1.5x, up to max_load_step. A step across which the number of negative
     eigenvalues of the tangent changes is halved too, down to STABILITY_RESOLUTION. Below
-    `min_increment`, on a stretch |r'| beyond the limit, or (unless follow_unstable) at an
-    unstable final state the solve stops with status "failed" and keeps what converged.
+    `min_increment`, after max_steps steps, on a stretch |r'| beyond the limit, or (unless
+    follow_unstable) at an unstable final state the solve stops with status "failed" and keeps what converged.
     `record(load_factor, qbar)`, if given, is called at every converged state and its results
     are kept in `records`.
     """
@@ -222,10 +225,19 @@ def solve_static(
     rejected = iterations = factorizations = evaluations = 0
     status, message = "ok", "converged to the full load"
     while lam < 1.0:
+        if len(history) - 1 >= max_steps:
+            status = "failed"
+            message = (
+                f"static solve stopped after {max_steps} load steps at load factor {lam:.6g} "
+                "of 1. Try a larger max_steps or max_load_step."
+            )
+            break
         target = lam + increment
         if target > 1.0 - END_SNAP:
             target = 1.0
-        result = _newton(system, _predict(history, target), target, tolerance, max_iterations)
+        result = newton_at_load(
+            system, _predict(history, target), target, tolerance, max_iterations
+        )
         iterations += result.iterations
         factorizations += result.factorizations
         evaluations += result.evaluations
