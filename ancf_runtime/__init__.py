@@ -19,6 +19,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "Model": "core.model",
     "Beam": "core.model",
+    "Arc": "core.reference_shape",
     "Joint": "core.model",
     "Load": "core.model",
     "Point": "core.model",

@@ -16,6 +16,11 @@ ABI_VERSION = 1
 AXIAL_MODELS = ("green-lagrange", "engineering")
 BENDING_MODELS = ("exact", "reissner", "average-strain", "linear")
 QUADRATURES = ("full", "reduced")
+#: The stress-free reference shape: straight (the kernels of today), or curved (any shape, given
+#: per element by its reference coordinates e0; strain and curvature are measured from it).
+REFERENCES = ("straight", "curved")
+#: Bending models that a curved reference supports (their curvature is pointwise and signed).
+CURVED_BENDING = ("exact", "reissner")
 #: Bending models whose energy is integrated by Gauss quadrature; the others use the exact
 #: element integrals of r'.r' and r''.r''.
 POINTWISE_BENDING = ("exact", "reissner")
@@ -29,6 +34,8 @@ BENDING_SLUG = {
     "linear": "linear",
 }
 MODULE_PATTERN = "elastic_{axial}_{bending}_{quadrature}"
+#: Appended to the module name of a curved-reference variant, e.g. elastic_gl_exact_full_curved.
+CURVED_SUFFIX = "_curved"
 COMMON_MODULE = "element_common"
 #: The C engine's file of one variant module.
 STEPPER_PATTERN = "stepper_{module}.c"
@@ -50,24 +57,37 @@ class ModelVariant:
     axial: str = "green-lagrange"
     bending: str = "exact"
     quadrature: str = "full"
+    reference: str = "straight"
 
     def __post_init__(self) -> None:
         for value, allowed, key in (
             (self.axial, AXIAL_MODELS, "axial"),
             (self.bending, BENDING_MODELS, "bending"),
             (self.quadrature, QUADRATURES, "quadrature"),
+            (self.reference, REFERENCES, "reference"),
         ):
             if value not in allowed:
                 raise ValueError(f"unknown {key} model {value!r}; allowed: {', '.join(allowed)}")
+        if self.curved and self.bending not in CURVED_BENDING:
+            raise ValueError(
+                f"a curved reference needs a pointwise bending model ({', '.join(CURVED_BENDING)}), "
+                f"not {self.bending!r}"
+            )
+
+    @property
+    def curved(self) -> bool:
+        """True when strain and curvature are measured from a per-element reference shape."""
+        return self.reference == "curved"
 
     @property
     def module_name(self) -> str:
         """File stem of the generated module, e.g. ``elastic_gl_exact_full``."""
-        return MODULE_PATTERN.format(
+        name = MODULE_PATTERN.format(
             axial=AXIAL_SLUG[self.axial],
             bending=BENDING_SLUG[self.bending],
             quadrature=self.quadrature,
         )
+        return name + CURVED_SUFFIX if self.curved else name
 
     @property
     def axial_points(self) -> int:
@@ -91,7 +111,8 @@ class ModelVariant:
             if self.bending_is_pointwise
             else "exact bending integrals"
         )
+        reference = " reference=curved" if self.curved else ""
         return (
-            f"axial={self.axial} bending={self.bending} quadrature={self.quadrature} "
+            f"axial={self.axial} bending={self.bending} quadrature={self.quadrature}{reference} "
             f"({self.axial_points} axial Gauss points, {bending_rule})"
         )

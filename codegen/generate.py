@@ -97,7 +97,9 @@ def generate_variant(variant: ModelVariant, out: Path) -> list[Path]:
     return write(emit([registry.variant_module(variant)]), out)
 
 
-def generate_variant_files(axial: str, bending: str, quadrature: str, out: Path) -> list[Path]:
+def generate_variant_files(
+    axial: str, bending: str, quadrature: str, out: Path, reference: str = "straight"
+) -> list[Path]:
     """The stable entry point of on-demand generation: one variant by its option names (as in
     the manifest), written into out; ValueError for an unknown option."""
-    return generate_variant(ModelVariant(axial, bending, quadrature), Path(out))
+    return generate_variant(ModelVariant(axial, bending, quadrature, reference), Path(out))

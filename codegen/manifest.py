@@ -16,6 +16,8 @@ from .contract import (
     AXIAL_SLUG,
     BENDING_SLUG,
     COMMON_MODULE,
+    CURVED_BENDING,
+    CURVED_SUFFIX,
     FLOATING_FRAME_MODULE,
     FLOATING_FRAME_VARIANTS,
     GENERATOR_VERSION,
@@ -36,6 +38,8 @@ def render_manifest(modules: list[ModuleSpec]) -> str:
         "abi_version": ABI_VERSION,
         "sympy_version": sp.__version__,
         "module_pattern": MODULE_PATTERN,
+        "curved_suffix": CURVED_SUFFIX,
+        "curved_bending": list(CURVED_BENDING),
         "common_module": COMMON_MODULE,
         "stepper_pattern": STEPPER_PATTERN,
         "floating_frame": {
@@ -57,6 +61,7 @@ def render_manifest(modules: list[ModuleSpec]) -> str:
                     "axial": m.variant.axial,
                     "bending": m.variant.bending,
                     "quadrature": m.variant.quadrature,
+                    **({"reference": m.variant.reference} if m.variant.curved else {}),
                 },
                 "kernels": {k.name: dict(k.operation_counts) for k in m.kernels},
             }

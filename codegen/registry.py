@@ -24,6 +24,12 @@ STANDARD_VARIANTS: tuple[ModelVariant, ...] = (
     ModelVariant("engineering", "reissner", "reduced"),
     ModelVariant("green-lagrange", "linear", "full"),  # Berzeri & Shabana's simplest
 )
+#: Curved-reference variants shipped in generated/ (the default formulation, full and reduced):
+#: beams with an arc reference shape use them; straight beams never do.
+CURVED_VARIANTS: tuple[ModelVariant, ...] = (
+    ModelVariant("green-lagrange", "exact", "full", "curved"),
+    ModelVariant("green-lagrange", "exact", "reduced", "curved"),
+)
 
 
 def all_variants() -> tuple[ModelVariant, ...]:
@@ -69,5 +75,6 @@ def standard_modules() -> list[ModuleSpec]:
     return [
         common_module(),
         *(variant_module(v) for v in STANDARD_VARIANTS),
+        *(variant_module(v) for v in CURVED_VARIANTS),
         floating_frame_module(),
     ]

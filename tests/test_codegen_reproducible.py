@@ -140,7 +140,8 @@ def test_the_manifest_carries_the_contract() -> None:
     assert manifest["common_module"] in manifest["modules"]
     for name, module in manifest["modules"].items():
         stepper = GENERATED / manifest["stepper_pattern"].format(module=name)
-        assert stepper.exists() == (module["variant"] is not None), name
+        straight = module["variant"] is not None and "reference" not in module["variant"]
+        assert stepper.exists() == straight, name  # curved variants have no C stepper
 
 
 def test_the_on_demand_entry_point_takes_plain_option_names(tmp_path: Path) -> None:

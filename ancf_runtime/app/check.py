@@ -29,13 +29,19 @@ def describe(scene: Scene, system: System) -> list[str]:
     elif scene.analysis == "static":
         lines.append(
             f"analysis: static, {options.load_steps} initial load steps, tolerance {options.tolerance:g}"
+            + (", arc-length continuation" if options.continuation == "arc-length" else "")
         )
+    elif scene.analysis == "buckling":
+        lines.append(f"analysis: buckling, the lowest {options.modes}, about the {options.about}")
     else:
-        lines.append(f"analysis: modes, the lowest {options.modes}")
+        lines.append(f"analysis: modes, the lowest {options.modes}, about the {options.about}")
     lines.append(f"gravity: [{model.gravity[0]:g}, {model.gravity[1]:g}] m/s^2")
     for b in model.beams:
+        shape = ""
+        if b.curved:
+            shape = f"arc of radius {b.geometry.radius:g} m through {math.degrees(b.geometry.sweep):g} deg, "
         lines.append(
-            f"beam {b.name}: ({b.start[0]:g}, {b.start[1]:g}) -> ({b.end[0]:g}, {b.end[1]:g}) m, "
+            f"beam {b.name}: ({b.start[0]:g}, {b.start[1]:g}) -> ({b.end[0]:g}, {b.end[1]:g}) m, {shape}"
             f"L = {b.length:g} m, {b.elements} elements, E = {b.youngs_modulus:g} Pa, A = {b.area:g} m^2, "
             f"I = {b.second_moment:g} m^4, density {b.density:g} kg/m^3"
         )

@@ -38,6 +38,15 @@ class ConstraintRow:
     slope_direction: np.ndarray | None = None  # rows on r': the row reads slope_direction . r'
 
 
+def _reference_tangent(beam, slope_rows: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Unit tangent of the reference at a point: a straight beam's direction, or a curved beam's
+    interpolated reference slope there (so that the reference satisfies the joint exactly)."""
+    if not beam.curved:
+        return beam.direction
+    slope = slope_rows @ reference
+    return slope / np.hypot(*slope)
+
+
 def _add(target: dict[int, float], dofs: np.ndarray, values: np.ndarray, sign: float) -> None:
     for d, c in zip(dofs, values, strict=True):
         target[int(d)] = target.get(int(d), 0.0) + sign * c
@@ -51,6 +60,7 @@ def constraint_rows(
     for j, joint in enumerate(model.joints):
         dofs_a, s_a, sp_a = point_rows(joint.at)
         beam_a = model.beam(joint.at.beam)
+        tangent_a = _reference_tangent(beam_a, sp_a, q_reference[dofs_a])
         if joint.grounded:
             target = q_reference[dofs_a] @ s_a.T  # reference position of the point
             for i in range(2):
@@ -59,7 +69,7 @@ def constraint_rows(
                 )
             if joint.type == "clamp" and joint.rotation is None:
                 # Hold the direction of the slope only (n0 . r' = 0), so the root can stretch.
-                normal = np.array([-beam_a.direction[1], beam_a.direction[0]])
+                normal = np.array([-tangent_a[1], tangent_a[0]])
                 coefficients = dict(zip(dofs_a, normal @ sp_a, strict=True))
                 rows.append(ConstraintRow(coefficients, 0.0, joint=j, slope_direction=normal))
             elif joint.type == "clamp":
@@ -69,11 +79,11 @@ def constraint_rows(
                     coefficients = dict(zip(dofs_a, sp_a[i], strict=True))
                     row = ConstraintRow(
                         coefficients,
-                        float(beam_a.direction[i]),
+                        float(tangent_a[i]),
                         joint=j,
                         slope_direction=np.eye(2)[i],
                     )
-                    row.rotating = (j, i, beam_a.direction.copy())
+                    row.rotating = (j, i, tangent_a.copy())
                     rows.append(row)
             continue
         dofs_b, s_b, sp_b = point_rows(joint.other)
@@ -92,7 +102,10 @@ def constraint_rows(
             rows.append(ConstraintRow(coefficients, joint=j))
         if joint.type == "weld":
             beam_b = model.beam(joint.other.beam)
-            turn = rotation_matrix(beam_b.angle - beam_a.angle) @ sp_a  # r'_b = R(phi0) r'_a
+            tangent_b = _reference_tangent(beam_b, sp_b, q_reference[dofs_b])
+            angle_a = math.atan2(tangent_a[1], tangent_a[0]) if beam_a.curved else beam_a.angle
+            angle_b = math.atan2(tangent_b[1], tangent_b[0]) if beam_b.curved else beam_b.angle
+            turn = rotation_matrix(angle_b - angle_a) @ sp_a  # r'_b = R(phi0) r'_a
             for i in range(2):
                 coefficients = {}
                 _add(coefficients, dofs_b, sp_b[i], 1.0)

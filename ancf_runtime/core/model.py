@@ -15,13 +15,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..kernels import model_options
+from ..kernels import curved_bending, model_options
+from .errors import ModelError
+from .reference_shape import Arc, ArcGeometry
 
 # The element options come from the generated manifest, so the generator stays their one source.
 _OPTIONS = model_options()
 AXIAL_MODELS = tuple(_OPTIONS["axial"])
 BENDING_MODELS = tuple(_OPTIONS["bending"])
 QUADRATURES = tuple(_OPTIONS["quadrature"])
+CURVED_BENDING = curved_bending()  # the bending models of curved beams
 N_DOF = 8  # coordinates of an element: [r, r'] at both ends
 MAX_ELEMENTS = 10_000  # per beam: a sanity limit against typos such as elements = 40000000
 JOINT_TYPES = ("pin", "clamp", "revolute", "weld")
@@ -85,7 +88,9 @@ class Point:
 
 @dataclass(frozen=True)
 class Beam:
-    """A straight, stress-free beam from `start` to `end`, split into equal elements."""
+    """A stress-free beam from `start` to `end`, split into equal elements: straight, or along
+    the circular `arc` (Arc(radius=R) or Arc(through=(x, y))), which is then its stress-free
+    shape (strain and curvature are measured from it)."""
 
     name: str
     start: tuple[float, float]
@@ -96,9 +101,26 @@ class Beam:
     area: float
     second_moment: float
     formulation: Formulation | None = None  # None: the model's formulation
+    arc: Arc | None = None  # None: straight
+    _geometry: ArcGeometry | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         where = f"beam {self.name!r}"
+        if self.arc is not None:
+            if not isinstance(self.arc, Arc):
+                raise ModelError(
+                    f"{where}: arc must be an Arc(radius=...) or Arc(through=...), got {self.arc!r}",
+                    ("beams", str(self.name), "arc"),
+                )
+            try:
+                geometry = self.arc.resolve(
+                    _vector(self.start, f"{where}: start"), _vector(self.end, f"{where}: end")
+                )
+            except ValueError as error:
+                raise ModelError(
+                    f"{where}: arc: {error}", ("beams", str(self.name), "arc")
+                ) from None
+            object.__setattr__(self, "_geometry", geometry)
         if not isinstance(self.name, str) or not self.name:
             raise ValueError("a beam needs a non-empty name")
         object.__setattr__(self, "start", _vector(self.start, f"{where}: start"))
@@ -118,11 +140,42 @@ class Beam:
 
     @property
     def length(self) -> float:
+        """Length of the reference shape (m): the arc length of a curved beam."""
+        if self._geometry is not None:
+            return self._geometry.length
         return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
 
     @property
+    def curved(self) -> bool:
+        return self._geometry is not None
+
+    @property
+    def geometry(self) -> ArcGeometry | None:
+        """The resolved arc of a curved beam (centre, radius, angles); None when straight."""
+        return self._geometry
+
+    def position_at(self, arc_length: float) -> np.ndarray:
+        """Reference position of the point at arc length s (m)."""
+        if self._geometry is not None:
+            return self._geometry.position_at(arc_length)
+        return np.asarray(self.start) + arc_length * self.direction
+
+    def tangent_at(self, arc_length: float) -> np.ndarray:
+        """Unit tangent of the reference shape at arc length s."""
+        if self._geometry is not None:
+            return self._geometry.tangent_at(arc_length)
+        return self.direction
+
+    def angle_at(self, arc_length: float) -> float:
+        """Angle of the reference tangent at arc length s (rad)."""
+        if self._geometry is not None:
+            t = self._geometry.tangent_at(arc_length)
+            return math.atan2(t[1], t[0])
+        return self.angle
+
+    @property
     def direction(self) -> np.ndarray:
-        """Unit tangent of the reference shape."""
+        """Unit vector from start to end (the tangent of a straight beam)."""
         return (np.asarray(self.end) - np.asarray(self.start)) / self.length
 
     @property
@@ -297,6 +350,15 @@ class Model:
             raise ValueError("the model has no beams")
         object.__setattr__(self, "gravity", _vector(self.gravity, "gravity"))
         _finite(self.initial_angular_velocity, "initial angular_velocity")
+        for beam in self.beams:
+            bending = self.formulation_of(beam).bending
+            if beam.curved and bending not in CURVED_BENDING:
+                raise ModelError(
+                    f"beam {beam.name!r} is curved: its bending model must be one of "
+                    f"{', '.join(CURVED_BENDING)} (their curvature is measured from the arc's), "
+                    f"not {bending!r}",
+                    ("beams", beam.name, "arc"),
+                )
         for joint in self.joints:
             for point in (joint.at, joint.other):
                 if point is not None:

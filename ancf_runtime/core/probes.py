@@ -84,6 +84,7 @@ def section_values(system: System, q: np.ndarray, point: Point) -> np.ndarray:
     rows = np.ascontiguousarray(q[:, system.element_dofs[k]])
     n = len(rows)
     out = np.zeros((n, 4))
+    local = int(np.flatnonzero(group.elements == k)[0])
     group.module.section_at(
         rows,
         np.full(n, location.position),
@@ -91,6 +92,7 @@ def section_values(system: System, q: np.ndarray, point: Point) -> np.ndarray:
         np.full(n, system.youngs_modulus[k]),
         np.full(n, system.area[k]),
         np.full(n, system.second_moment[k]),
+        *group.extra("section_at", np.full(n, local)),
         out,
     )
     return out
@@ -145,6 +147,7 @@ def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, 
                 youngs_modulus[index],
                 area[index],
                 second_moment[index],
+                *group.extra("elastic_energy", np.tile(np.arange(len(group.elements)), m)),
                 out,
             )
             elastic[index] = out

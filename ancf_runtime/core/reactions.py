@@ -32,7 +32,11 @@ def balance(
         out = np.empty((len(index), 8))
         params = (system.length, system.youngs_modulus, system.area, system.second_moment)
         group.module.elastic_force(
-            np.ascontiguousarray(rows[index]), *(np.tile(p, ns)[index] for p in params), out, None
+            np.ascontiguousarray(rows[index]),
+            *(np.tile(p, ns)[index] for p in params),
+            *group.extra("elastic_force", np.tile(np.arange(len(group.elements)), ns)),
+            out,
+            None,
         )
         forces[index] = out
     flat = (np.arange(ns)[:, None, None] * system.n_full + system.element_dofs[None]).ravel()

@@ -9,7 +9,7 @@ reduced matrices keep the sparsity of the chain. Element loops are vectorized ke
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sps
@@ -30,11 +30,32 @@ class Location:
 
 @dataclass
 class _Group:
-    """Elements that share a formulation, hence a kernel module."""
+    """Elements that share a formulation and a kind of reference shape, hence a kernel module.
+
+    inputs: the per-element inputs that the module's kernels take after the standard ones, by
+    name, one row per element of the group (e.g. "reference": the stress-free coordinates of
+    curved elements); the kernels are called with them in their signature's order.
+    """
 
     formulation: Formulation
     elements: np.ndarray
     module: kernels.KernelModule
+    inputs: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def extra(self, kernel: str, rows: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+        """The extra inputs of `kernel` for the group's rows (all, or an index array into the
+        group's elements, e.g. repeated over samples), in argument order; () for none."""
+        names = getattr(self.module, kernel).extra_inputs
+        if not names:
+            return ()
+        missing = [name for name in names if name not in self.inputs]
+        if missing:
+            raise ValueError(
+                f"{self.module.name}.{kernel} needs the per-element inputs {', '.join(missing)}"
+            )
+        if rows is None:
+            return tuple(self.inputs[name] for name in names)
+        return tuple(np.ascontiguousarray(self.inputs[name][rows]) for name in names)
 
 
 class System:
@@ -65,9 +86,14 @@ class System:
                 lengths.append(le)
                 props.append((beam.density, beam.youngs_modulus, beam.area, beam.second_moment))
                 beam_of.append(b)
-            for j in range(beam.elements + 1):
-                r = np.asarray(beam.start) + j * le * beam.direction
-                reference.extend([*r, *beam.direction])
+            if beam.curved:  # nodes on the arc, slopes its unit tangents (s is arc length)
+                s = le * np.arange(beam.elements + 1)
+                nodes = np.c_[beam.position_at(s), beam.tangent_at(s)]
+                reference.extend(nodes.ravel())
+            else:
+                for j in range(beam.elements + 1):
+                    r = np.asarray(beam.start) + j * le * beam.direction
+                    reference.extend([*r, *beam.direction])
             n += 4 * (beam.elements + 1)
         self.n_full = n
         self.beam_offsets = offsets
@@ -83,17 +109,21 @@ class System:
         self.q_reference = np.array(reference)
 
     def _load_groups(self, backend: str) -> None:
-        by_formulation: dict[Formulation, list[int]] = {}
+        by_formulation: dict[tuple[Formulation, bool], list[int]] = {}
         for k, b in enumerate(self.element_beam):
-            by_formulation.setdefault(self.model.formulation_of(self.model.beams[b]), []).append(k)
-        self.groups = [
-            _Group(
-                f,
-                np.array(ks, dtype=np.intp),
-                kernels.load_variant(f.axial, f.bending, f.quadrature, backend),
-            )
-            for f, ks in by_formulation.items()
-        ]
+            beam = self.model.beams[b]
+            key = (self.model.formulation_of(beam), beam.curved)
+            by_formulation.setdefault(key, []).append(k)
+        self.groups = []
+        for (f, curved), ks in by_formulation.items():
+            elements = np.array(ks, dtype=np.intp)
+            if not curved:
+                module = kernels.load_variant(f.axial, f.bending, f.quadrature, backend)
+                self.groups.append(_Group(f, elements, module))
+                continue
+            module = kernels.load_variant(f.axial, f.bending, f.quadrature, backend, "curved")
+            reference = np.ascontiguousarray(self.q_reference[self.element_dofs[elements]])
+            self.groups.append(_Group(f, elements, module, {"reference": reference}))
         self.backend = self.common.backend
 
     def locate(self, point: Point) -> Location:
@@ -269,7 +299,14 @@ class System:
                 e, f = np.ascontiguousarray(coordinates[k]), np.empty((len(k), N_DOF))
                 j = np.empty((len(k), N_DOF, N_DOF)) if jacobian else None
             group.module.elastic_force(
-                e, self.length[k], self.youngs_modulus[k], self.area[k], self.second_moment[k], f, j
+                e,
+                self.length[k],
+                self.youngs_modulus[k],
+                self.area[k],
+                self.second_moment[k],
+                *group.extra("elastic_force"),
+                f,
+                j,
             )
             if len(self.groups) > 1:
                 forces[k] = f

@@ -53,6 +53,8 @@ def check_supported(model: Model, beam_name: str | None = None, probes: tuple = 
             f"({names}). Systems of beams need ANCF"
         )
     beam = model.beams[0] if beam_name is None else model.beam(beam_name)
+    if beam.curved:
+        raise ValueError("the floating-frame model's beam is straight; a curved beam needs ANCF")
     joint = root_joint(model, beam)
     if joint.type == "clamp" and model.initial_angular_velocity != 0.0:
         raise ValueError(

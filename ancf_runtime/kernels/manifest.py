@@ -28,17 +28,35 @@ def model_options() -> dict[str, dict[str, str]]:
     return {key: dict(pairs) for key, pairs in manifest()["options"].items()}
 
 
-def variant_module_name(axial: str, bending: str, quadrature: str) -> str:
-    """Generated module of a formulation, e.g. ``elastic_gl_exact_full``; ValueError if unknown."""
+def variant_module_name(
+    axial: str, bending: str, quadrature: str, reference: str = "straight"
+) -> str:
+    """Generated module of a formulation, e.g. ``elastic_gl_exact_full`` (with the curved suffix
+    for a curved reference, ``elastic_gl_exact_full_curved``); ValueError if unknown."""
     options = model_options()
     for key, value in (("axial", axial), ("bending", bending), ("quadrature", quadrature)):
         if value not in options[key]:
             raise ValueError(f"unknown {key} model {value!r}; allowed: {', '.join(options[key])}")
-    return manifest()["module_pattern"].format(
+    name = manifest()["module_pattern"].format(
         axial=options["axial"][axial],
         bending=options["bending"][bending],
         quadrature=options["quadrature"][quadrature],
     )
+    if reference == "straight":
+        return name
+    if reference != "curved":
+        raise ValueError(f"unknown reference {reference!r}; allowed: straight, curved")
+    if bending not in curved_bending():
+        raise ValueError(
+            f"a curved reference needs a pointwise bending model ({', '.join(curved_bending())}), "
+            f"not {bending!r}"
+        )
+    return name + manifest()["curved_suffix"]
+
+
+def curved_bending() -> tuple[str, ...]:
+    """Bending models that have curved-reference kernels (their curvature is pointwise)."""
+    return tuple(manifest()["curved_bending"])
 
 
 def common_module() -> str:

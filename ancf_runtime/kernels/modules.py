@@ -11,7 +11,7 @@ from __future__ import annotations
 import ctypes
 import importlib.util
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -36,6 +36,12 @@ def _import_numpy_module(path: Path) -> ModuleType:
     return module
 
 
+#: The inputs every elastic kernel takes, in this order (position only at a point); whatever
+#: inputs a module's kernel lists after them are per-element extras that the caller supplies by
+#: name (the reference shape of curved beams, the material parameters of user formulations).
+STANDARD_INPUTS = ("e", "position", "length", "youngs_modulus", "area", "second_moment")
+
+
 @dataclass(frozen=True)
 class Kernel:
     """One element kernel with argument checking; `impl` is the NumPy function or C symbol."""
@@ -44,6 +50,17 @@ class Kernel:
     signature: tuple[tuple[str, str, tuple[int, ...], bool], ...]
     impl: Any
     backend: str
+
+    extra_inputs: tuple[str, ...] = field(init=False, default=())
+    """Names of the inputs after the standard ones, in argument order."""
+
+    def __post_init__(self) -> None:
+        extra = tuple(
+            name
+            for name, role, _, _ in self.signature
+            if role == "input" and name not in STANDARD_INPUTS
+        )
+        object.__setattr__(self, "extra_inputs", extra)
 
     def __call__(self, *arrays: np.ndarray | None) -> None:
         if len(arrays) != len(self.signature):
@@ -157,10 +174,12 @@ def load_variant(
     bending: str = "exact",
     quadrature: str = "full",
     backend: str = "auto",
+    reference: str = "straight",
 ) -> KernelModule:
-    """Elastic kernels of one formulation, shipped or generated on demand."""
-    name = variant_module_name(axial, bending, quadrature)
+    """Elastic kernels of one formulation (straight or curved reference), shipped or generated
+    on demand."""
+    name = variant_module_name(axial, bending, quadrature, reference)
     folder = generated_dir()
     if name not in manifest()["modules"]:
-        folder = generate_on_demand(name, axial, bending, quadrature)
+        folder = generate_on_demand(name, axial, bending, quadrature, reference)
     return _load(name, folder, backend)

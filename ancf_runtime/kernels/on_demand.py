@@ -50,7 +50,9 @@ def import_generator() -> ModuleType:
     return generator
 
 
-def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: str) -> Path:
+def generate_on_demand(
+    module_name: str, axial: str, bending: str, quadrature: str, reference: str = "straight"
+) -> Path:
     """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
     folder = on_demand_dir(module_name)
     if (folder / f"{module_name}.py").exists() and (folder / f"{module_name}.c").exists():
@@ -67,7 +69,12 @@ def generate_on_demand(module_name: str, axial: str, bending: str, quadrature: s
     folder.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(dir=folder.parent))
     try:
-        generator.generate.generate_variant_files(axial, bending, quadrature, staging)
+        if reference == "straight":  # the entry point every generator version has
+            generator.generate.generate_variant_files(axial, bending, quadrature, staging)
+        else:
+            generator.generate.generate_variant_files(
+                axial, bending, quadrature, staging, reference=reference
+            )
         with contextlib.suppress(OSError):  # another process won the race; its folder is equivalent
             os.replace(staging, folder)
     finally:

@@ -44,6 +44,8 @@ from .static import (
     stretch_message,
 )
 
+CAP_MARGIN = 0.9  # the predictor's load change stays below this share of max_load_step
+
 
 @dataclass
 class _Point:
@@ -247,9 +249,10 @@ def solve_arc_length(
                 dq_prev, dlam_prev = previous
                 sign = 1.0 if float(dq_prev @ (weights * tangent)) + psi2 * dlam_prev >= 0 else -1.0
             dlam = sign * arc / size
-            if abs(dlam) > max_load_step:
-                arc *= max_load_step / abs(dlam)
-                dlam = math.copysign(max_load_step, dlam)
+            limit = CAP_MARGIN * max_load_step  # room for the corrector to change dlambda
+            if abs(dlam) > limit:
+                arc *= limit / abs(dlam)
+                dlam = math.copysign(limit, dlam)
             dq = dlam * tangent
         outcome = _correct(system, point, dq, dlam, arc, weights, psi2, tolerance, max_iterations)
         work.add(outcome)

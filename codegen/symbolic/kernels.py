@@ -40,6 +40,10 @@ POSITION = Argument("position", "input", (), "Y", "point on the element as Y = x
 FORCE_X = Argument("force_x", "input", (), "F_x", "point force, x component (N)")
 FORCE_Y = Argument("force_y", "input", (), "F_y", "point force, y component (N)")
 MOMENT = Argument("moment", "input", (), "M_z", "concentrated moment, counter-clockwise (N m)")
+#: The per-element input of curved-reference variants, after the standard elastic inputs.
+REFERENCE = Argument(
+    "reference", "input", (N_DOF,), "er", "stress-free reference coordinates e0 of the element"
+)
 
 ELASTIC_PARAMETERS = (LENGTH, YOUNGS_MODULUS, AREA, SECOND_MOMENT)
 MASS_PARAMETERS = (LENGTH, DENSITY, AREA)
@@ -59,7 +63,7 @@ class Measure:
 
 
 def _scaled_coordinates(
-    e: tuple[sp.Symbol, ...], length: sp.Symbol
+    e: tuple[sp.Symbol, ...], length: sp.Symbol, prefix: str = "eh"
 ) -> tuple[list[Assignment], list]:
     """ehat_k = s_k e_k as definitions (identity for position coordinates)."""
     definitions, ehat = [], []
@@ -68,7 +72,7 @@ def _scaled_coordinates(
         if scale == 1:
             ehat.append(ek)
         else:
-            target = sp.Symbol(f"eh{k}", real=True)
+            target = sp.Symbol(f"{prefix}{k}", real=True)
             definitions.append(Assignment(target, scale * ek))
             ehat.append(target)
     return definitions, ehat
@@ -125,6 +129,49 @@ class ElasticEnergy:
     bending: sp.Expr
 
 
+class _ReferenceAt:
+    """The reference's stretch^2 r0'.r0' and curvature at Gauss points, as definitions from the
+    REFERENCE input (constants of the element: they take no part in the chain rule)."""
+
+    def __init__(self, variant: ModelVariant, length: sp.Symbol, definitions: list) -> None:
+        scaled, self._ehat = _scaled_coordinates(REFERENCE.symbols(), length, prefix="erh")
+        definitions.extend(scaled)
+        self._variant, self._length, self._definitions = variant, length, definitions
+        self._stretch: dict[str, sp.Symbol] = {}
+        self._curvature: dict[str, sp.Symbol] = {}
+
+    def _tangents(self, y: sp.Float) -> tuple[sp.Matrix, sp.Matrix]:
+        def at(derivative: int) -> sp.Matrix:
+            row = _basis_row(derivative, y)
+            return sp.Matrix(
+                [sum(c * self._ehat[2 * a + i] for a, c in enumerate(row)) for i in range(2)]
+            )
+
+        return at(1) / self._length, at(2) / self._length**2
+
+    def stretch_squared(self, y: sp.Float) -> sp.Symbol:
+        key = str(y)
+        if key not in self._stretch:
+            p0, _ = self._tangents(y)
+            self._stretch[key] = sp.Symbol(f"g0_{len(self._stretch)}", real=True)
+            self._definitions.append(Assignment(self._stretch[key], p0.dot(p0)))
+        return self._stretch[key]
+
+    def curvature(self, y: sp.Float) -> sp.Symbol:
+        key = str(y)
+        if key not in self._curvature:
+            p0, q0 = self._tangents(y)
+            self._curvature[key] = sp.Symbol(f"k0_{len(self._curvature)}", real=True)
+            value = models.pointwise_curvature(self._variant.bending, p0, q0)
+            self._definitions.append(Assignment(self._curvature[key], value))
+        return self._curvature[key]
+
+
+def _elastic_inputs(variant: ModelVariant) -> tuple[Argument, ...]:
+    """The standard elastic inputs, then the reference of a curved variant."""
+    return (*ELASTIC_PARAMETERS, REFERENCE) if variant.curved else ELASTIC_PARAMETERS
+
+
 def elastic_energy(variant: ModelVariant) -> ElasticEnergy:
     """Axial and bending energy of one element, in the measures of its quadrature."""
     e = COORDINATES.symbols()
@@ -153,18 +200,27 @@ def elastic_energy(variant: ModelVariant) -> ElasticEnergy:
 
     rule = element.gauss_rule(variant.axial_points)
     axial = sp.Integer(0)
+    reference = _ReferenceAt(variant, l, definitions) if variant.curved else None
     for y, w in zip(rule.points, rule.weights, strict=True):
         p, _ = kinematics_at(y)
-        axial += l * w * models.axial_energy_density(variant.axial, p, E, A)
+        if reference is None:
+            axial += l * w * models.axial_energy_density(variant.axial, p, E, A)
+        else:
+            strain = models.relative_axial_strain(variant.axial, p, reference.stretch_squared(y))
+            axial += l * w * E * A / 2 * strain**2
 
     if variant.bending_is_pointwise:
         rule = element.gauss_rule(variant.bending_points)
         bending = sp.Integer(0)
         for y, w in zip(rule.points, rule.weights, strict=True):
             p, q = kinematics_at(y)
-            bending += (
-                l * w * models.pointwise_bending_energy_density(variant.bending, p, q, E, Izz)
-            )
+            if reference is None:
+                density = models.pointwise_bending_energy_density(variant.bending, p, q, E, Izz)
+            else:
+                density = models.relative_bending_energy_density(
+                    variant.bending, p, q, reference.curvature(y), E, Izz
+                )
+            bending += l * w * density
     else:
         first = len(measures)
         curvature_defs, curvature = _quadratic_measure("ddr_gram", _basis_integral_matrix(2), ehat)
@@ -238,7 +294,7 @@ def elastic_force_kernel(variant: ModelVariant) -> KernelSpec:
     )
     arguments = (
         COORDINATES,
-        *ELASTIC_PARAMETERS,
+        *_elastic_inputs(variant),
         output_argument("force", (N_DOF,), "elastic force dU/de (N, N m)"),
         output_argument("jacobian", (N_DOF, N_DOF), "stiffness dQ/de (symmetric)", optional=True),
     )
@@ -257,7 +313,7 @@ def elastic_energy_kernel(variant: ModelVariant) -> KernelSpec:
     energy = elastic_energy(variant)
     arguments = (
         COORDINATES,
-        *ELASTIC_PARAMETERS,
+        *_elastic_inputs(variant),
         output_argument("energy", (2,), "[axial, bending] strain energy (J)"),
     )
     return build_kernel(
@@ -284,7 +340,13 @@ def section_kernel(variant: ModelVariant) -> KernelSpec:
     l, E, A, Izz = (a.symbol for a in ELASTIC_PARAMETERS)
     _, p, q = _point_kinematics(e, l)
     strain = models.axial_strain(variant.axial, p)
-    if variant.bending_is_pointwise:
+    moment_curvature = None
+    if variant.curved:  # strain and moment from the reference; curvature is the current one
+        _, p0, q0 = _point_kinematics(REFERENCE.symbols(), l)
+        strain = models.relative_axial_strain(variant.axial, p, p0.dot(p0))
+        curvature = models.pointwise_curvature(variant.bending, p, q)
+        moment_curvature = curvature - models.pointwise_curvature(variant.bending, p0, q0)
+    elif variant.bending_is_pointwise:
         curvature = models.pointwise_curvature(variant.bending, p, q)
     else:
         stretch = (
@@ -293,20 +355,22 @@ def section_kernel(variant: ModelVariant) -> KernelSpec:
         stretch = stretch * sp.Matrix(e) / l**2
         mean_stretch = sp.integrate(sp.expand(stretch[0, 0]), (Y, 0, 1))
         curvature = models.element_curvature(variant.bending, p, q, mean_stretch)
-    values = (strain, curvature, E * A * strain, E * Izz * curvature)
+    bent = curvature if moment_curvature is None else moment_curvature
+    values = (strain, curvature, E * A * strain, E * Izz * bent)
     arguments = (
         COORDINATES,
         POSITION,
-        *ELASTIC_PARAMETERS,
+        *_elastic_inputs(variant),
         output_argument(
             "section",
             (4,),
             "[axial strain, curvature (1/m), normal force N (N), bending moment M (N m)]",
         ),
     )
+    moment = "M = EI (kappa - kappa0)" if variant.curved else "M = EI kappa"
     return build_kernel(
         "section_at",
-        f"Section quantities at a point; {variant.describe()}. N = EA eps, M = EI kappa.",
+        f"Section quantities at a point; {variant.describe()}. N = EA eps, {moment}.",
         arguments,
         {"section": {(i,): v for i, v in enumerate(values)}},
     )

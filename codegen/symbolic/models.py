@@ -95,3 +95,31 @@ def element_curvature(
     elif bending != "linear":
         raise ValueError(bending)
     return sp.sign(cross(p, q)) * magnitude
+
+
+# ---------------------------------------------------------------------------------------------
+# A curved (or any pre-deformed) stress-free reference: strain and curvature are measured from
+# the reference's own, at the same point of the element.
+def relative_axial_strain(axial: str, p: sp.Matrix, reference_stretch_squared: sp.Expr) -> sp.Expr:
+    """Axial strain of the tangent p = r' from a reference tangent with r0'.r0' = g0 (1 when the
+    reference is parametrized by its arc length): (g - g0)/(2 g0) or sqrt(g/g0) - 1."""
+    g0 = reference_stretch_squared
+    stretch_squared = p.dot(p)
+    if axial == "green-lagrange":
+        return (stretch_squared - g0) / (2 * g0)
+    if axial == "engineering":
+        return sp.sqrt(stretch_squared / g0) - 1
+    raise ValueError(axial)
+
+
+def relative_bending_energy_density(
+    bending: str,
+    p: sp.Matrix,
+    q: sp.Matrix,
+    reference_curvature: sp.Expr,
+    youngs_modulus: sp.Expr,
+    second_moment: sp.Expr,
+) -> sp.Expr:
+    """EI/2 (kappa - kappa0)^2 per unit reference length, kappa0 the reference's curvature."""
+    kappa = pointwise_curvature(bending, p, q)
+    return youngs_modulus * second_moment / 2 * (kappa - reference_curvature) ** 2

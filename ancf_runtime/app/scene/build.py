@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from ...core.errors import ModelError
 from ...core.model import Beam, Formulation, Joint, Load, Model, Point, Rotation
 from ...core.probes import Probe
+from ...core.reference_shape import Arc
 from .errors import SceneError
 from .schema import (
     AXIAL_MODELS,
@@ -62,10 +64,33 @@ def _beam(table: Table, seen: set[str]) -> Beam:
         "area": table.number("area", positive=True, unit="m^2"),
         "second_moment": table.number("second_moment", positive=True, unit="m^4"),
     }
+    if table.has("arc"):
+        values["arc"] = _arc(table.table("arc", "beams.arc"))
     try:
         return Beam(name, start, end, **values)
+    except ModelError as error:
+        key = "arc" if error.subject[-1:] == ("arc",) else ""
+        raise SceneError(table.file, table.key(key) if key else table.path, str(error)) from None
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
+
+
+def _arc(table: Table) -> Arc:
+    """`arc = { radius = R }` (signed, m: positive turns counter-clockwise from start to end, the
+    arc of at most 180 degrees) or `arc = { through = [x, y] }` (the circle through the point)."""
+    if table.has("radius") == table.has("through"):
+        raise SceneError(
+            table.file,
+            table.path,
+            "an arc takes exactly one of radius (m, signed: > 0 turns counter-clockwise) and "
+            "through ([x, y], a point of the arc)",
+        )
+    if table.has("radius"):
+        radius = table.number("radius", unit="m")
+        if radius == 0.0:
+            raise table.error("radius", "must be non-zero (in m; its sign picks the side)")
+        return Arc(radius=radius)
+    return Arc(through=table.vector("through", unit="m"))
 
 
 def parse_point(text: Any, model: Model, file: str, key: str) -> Point:
@@ -108,6 +133,9 @@ def parse_point(text: Any, model: Model, file: str, key: str) -> Point:
 
 def _reference_position(model: Model, point: Point) -> tuple[float, float]:
     beam = model.beam(point.beam)
+    if beam.curved:
+        x, y = beam.position_at(point.arc_length)
+        return float(x), float(y)
     d = beam.direction
     return (beam.start[0] + point.arc_length * d[0], beam.start[1] + point.arc_length * d[1])
 

@@ -134,6 +134,12 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         return None, "a prescribed rotation makes the constraints time-dependent"
     if system.moment_loads:
         return None, "moment loads are not in the C stepper"
+    if system.groups[0].inputs:
+        names = ", ".join(system.groups[0].inputs)
+        return None, (
+            f"the element kernels take per-element inputs ({names}: a curved reference shape) "
+            "that the C stepper does not carry"
+        )
     full_map = _coordinate_map(system)
     if full_map is None:
         return None, (

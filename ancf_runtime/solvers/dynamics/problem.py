@@ -206,6 +206,7 @@ class AncfProblem:
                 system.youngs_modulus[k],
                 system.area[k],
                 system.second_moment[k],
+                *group.extra("elastic_energy"),
                 part,
             )
             if len(system.groups) > 1:
@@ -230,6 +231,7 @@ class AncfProblem:
                 system.youngs_modulus[k],
                 system.area[k],
                 system.second_moment[k],
+                *group.extra("elastic_force"),
                 f,
                 j,
             )

@@ -80,5 +80,10 @@ def render_stepper(module: ModuleSpec) -> str:
 
 
 def emit(modules: list[ModuleSpec]) -> dict[str, str]:
-    """File name -> C source: a stepper per variant module (none for the others)."""
-    return {file_name(m.name): render_stepper(m) for m in modules if m.variant is not None}
+    """File name -> C source: a stepper per straight variant module (none for the others: a
+    curved variant's kernels take a per-element reference the engine does not carry)."""
+    return {
+        file_name(m.name): render_stepper(m)
+        for m in modules
+        if m.variant is not None and not m.variant.curved
+    }

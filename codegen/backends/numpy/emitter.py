@@ -54,14 +54,16 @@ class NumpyBackend(Backend):
         return f"{arg.name}_rows[{flat}] = {value}"
 
 
+def _variant_keys(variant: ModelVariant) -> tuple[str, ...]:
+    """The keys of VARIANT: the reference only where it is not straight."""
+    keys = ("axial", "bending", "quadrature")
+    return (*keys, "reference") if variant.curved else keys
+
+
 def _variant_literal(variant: ModelVariant | None) -> str:
     if variant is None:
         return "None"
-    return (
-        "{"
-        + ", ".join(f'"{k}": "{getattr(variant, k)}"' for k in ("axial", "bending", "quadrature"))
-        + "}"
-    )
+    return "{" + ", ".join(f'"{k}": "{getattr(variant, k)}"' for k in _variant_keys(variant)) + "}"
 
 
 def render_module(module: ModuleSpec) -> str:
