@@ -27,6 +27,7 @@ _EXPORTS = {
     "Formulation": "core.model",
     "ModelError": "core.errors",
     "System": "core.system",
+    "InitialState": "core.initial_state",
     "Probe": "core.probes",
     "Result": "core.results",
     "DynamicOptions": "solvers.settings",

@@ -74,7 +74,15 @@ def analyse(scene: Scene, system: System, progress: ProgressCallback | None = No
                 backend=system.backend,
                 progress=progress,
             )
-        return run_dynamic(system, scene.dynamic, scene.probes, progress)
+        start = None
+        if scene.initial is not None:
+            from .start import prepare_start
+
+            prepared = prepare_start(scene, system)
+            if not isinstance(prepared, tuple):
+                return prepared  # the static start failed
+            system, start = prepared
+        return run_dynamic(system, scene.dynamic, scene.probes, progress, start)
     if scene.analysis == "static":
         return run_static(system, scene.options, probes=scene.probes)
     if scene.analysis == "buckling":

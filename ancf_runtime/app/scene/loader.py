@@ -24,9 +24,10 @@ from ...core.probes import Probe
 from ...solvers.settings import OPTIONS_OF_ANALYSIS, AnalysisOptions, DynamicOptions
 from .build import read_floating_frame, read_model, read_probe
 from .errors import SceneError
+from .initial import InitialSettings, read_initial
 from .overrides import apply_override
 from .schema import ANALYSES, BACKENDS, scene_fields
-from .tables import Table
+from .tables import Table, read_setting
 
 if TYPE_CHECKING:  # the runtime's heavier modules load only when a system is built
     from ...core.system import System
@@ -63,31 +64,13 @@ class Scene:
     sha256: str = ""
     #: (beam, modes, stiffening) when the beam uses the floating-frame model instead of ANCF.
     floating_frame: tuple[str, int, bool] | None = None
+    #: how a dynamic run starts when not from the reference: [initial] from / static
+    initial: InitialSettings | None = None
 
     @property
     def dynamic(self) -> DynamicOptions | None:
         """The time-integration settings of a dynamic scene, else None."""
         return self.options if isinstance(self.options, DynamicOptions) else None
-
-
-def _setting(table: Table, f: Any) -> Any:
-    """One [solver] value, checked by the metadata of its settings field."""
-    meta = f.metadata
-    if "choices" in meta:
-        return table.choice(
-            f.name, meta["choices"], what=meta.get("what", f.name.replace("_", " "))
-        )
-    if meta.get("boolean"):
-        return table.boolean(f.name)
-    if meta.get("integer"):
-        return table.integer(f.name, minimum=meta.get("minimum", 1), maximum=meta.get("maximum"))
-    return table.number(
-        f.name,
-        positive=meta.get("positive", False),
-        minimum=meta.get("minimum"),
-        maximum=meta.get("maximum"),
-        unit=meta.get("unit", ""),
-    )
 
 
 def _options(root: Table, analysis: str, every: int) -> AnalysisOptions:
@@ -98,7 +81,7 @@ def _options(root: Table, analysis: str, every: int) -> AnalysisOptions:
     for cls in OPTIONS_OF_ANALYSIS.values():
         for f in scene_fields(cls):
             if f.name not in read and s.has(f.name):
-                read[f.name] = _setting(s, f)
+                read[f.name] = read_setting(s, f)
     cls = OPTIONS_OF_ANALYSIS[analysis]
     values = {f.name: read[f.name] for f in scene_fields(cls) if f.name in read}
     if analysis == "dynamic":
@@ -164,6 +147,7 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
     options = _options(root, analysis, output.every)
     backend = root.table("solver", "solver").choice("backend", BACKENDS, "auto", "backend")
     floating_frame = read_floating_frame(root, model, probes, analysis)
+    initial = read_initial(root, model, analysis, floating_frame is not None)
     canonical = json.dumps(
         data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, default=str
     )
@@ -179,6 +163,7 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
         data,
         hashlib.sha256(canonical.encode()).hexdigest(),
         floating_frame,
+        initial,
     )
 
 

@@ -88,7 +88,7 @@ KEYS: dict[str, tuple[str, ...]] = {
     "joints": ("type", "at", "between", "rotation"),
     "joints.rotation": ("profile", "angular_velocity", "ramp_time"),
     "loads": ("type", "at", "value", "ramp_time"),
-    "initial": ("angular_velocity",),
+    "initial": ("angular_velocity", "from", "at", "static", "release"),
     "solver": SOLVER_KEYS,
     "output": ("every", "plots", "animate", "snapshots", "frames"),
     "probes": ("name", "type", "at", "frame"),

@@ -164,3 +164,23 @@ def read_number(table: Table, name: str, value: Any) -> float:
     if not math.isfinite(value):
         raise table.error(name, f"must be a finite number, got {value}")
     return value
+
+
+def read_setting(table: Table, f: Any) -> Any:
+    """One [solver] value, checked by the metadata of its settings field."""
+    meta = f.metadata
+    if "choices" in meta:
+        return table.choice(
+            f.name, meta["choices"], what=meta.get("what", f.name.replace("_", " "))
+        )
+    if meta.get("boolean"):
+        return table.boolean(f.name)
+    if meta.get("integer"):
+        return table.integer(f.name, minimum=meta.get("minimum", 1), maximum=meta.get("maximum"))
+    return table.number(
+        f.name,
+        positive=meta.get("positive", False),
+        minimum=meta.get("minimum"),
+        maximum=meta.get("maximum"),
+        unit=meta.get("unit", ""),
+    )

@@ -22,6 +22,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ...core.initial_state import InitialState
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats
 from ...core.system import System
@@ -58,18 +59,24 @@ STAT_FIELDS = (
 class CStepper:
     """One running C stepper: the C state, the stored output rows and the statistics."""
 
-    def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
+    def __init__(
+        self,
+        system: System,
+        options: DynamicOptions,
+        plan: Plan,
+        start: InitialState | None = None,
+    ) -> None:
         self.system, self.options, self.plan = system, options, plan
         library = plan.library
-        self.problem = AncfProblem(system)
+        self.problem = AncfProblem(system, start)
         self.init_stats = SolverStats()
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
-        q0, v0 = system.initial_state()
-        self.q0, self.v0 = q0, v0
+        q0, v0 = self.problem.initial_state()
+        self.q0, self.v0, self.t0 = q0, v0, self.problem.start_time
         params = {name: 0.0 for name in library.layout["params"]}
         params.update(
-            t0=0.0,
+            t0=self.t0,
             time_step=options.time_step,
             end_time=options.end_time,
             sample_interval=options.every * options.time_step,
@@ -112,9 +119,15 @@ class CStepper:
             def acceleration(q, t):
                 return self.problem.acceleration(q, v0, t, self.init_stats)
 
-            base = acceleration(q0, 0.0)
+            base = acceleration(q0, self.t0)
             self.guard.estimate(
-                acceleration, system.mass, q0, 0.0, base, StabilityGuard.START_ITERATIONS, q_scale
+                acceleration,
+                system.mass,
+                q0,
+                self.t0,
+                base,
+                StabilityGuard.START_ITERATIONS,
+                q_scale,
             )
             self.init_stats.factorizations = 0  # the C stepper factors (and counts) the mass
             mode, refresh = self.guard.mode, StabilityGuard.REFRESH
@@ -295,7 +308,7 @@ class CStepper:
         """The stored samples, initial state first, in reduced coordinates."""
         filled = int(self.filled[0])
         return Trajectory(
-            times=[0.0, *self._t[:filled]],
+            times=[self.t0, *self._t[:filled]],
             q=[self.q0, *self._q[:filled]],
             v=[self.v0, *self._v[:filled]],
             work=[0.0, *self._work[:filled]],
@@ -307,13 +320,14 @@ def run_dynamic_c(
     options: DynamicOptions,
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
+    start: InitialState | None = None,
 ) -> Result:
     """run_dynamic on the C engine; raises ValueError if the system does not qualify."""
     start_wall = clock.perf_counter()
     chosen, reason = plan(system, options)
     if chosen is None:
         raise ValueError(f"engine 'c' cannot run this model: {reason}")
-    stepper = CStepper(system, options, chosen)
+    stepper = CStepper(system, options, chosen, start)
     status, message = "ok", ""
     max_steps, last_report = 1, start_wall
     try:

@@ -127,7 +127,8 @@ static int stepper_create(const int64_t *config, const double *params, const int
     const double t0 = s->p[PARAM_T0];
     s->stats[STAT_T] = t0;
     s->stats[STAT_H] = s->p[PARAM_TIME_STEP];
-    s->stats[STAT_SAMPLE] = 1.0;
+    /* the next sample time k * sample_interval after t0 (1 from the start at 0) */
+    s->stats[STAT_SAMPLE] = floor(t0 / s->p[PARAM_SAMPLE_INTERVAL] + 1e-9) + 1.0;
     s->stats[STAT_PREVIOUS_ERROR] = s->p[PARAM_FIRST_ERROR];
     s->stats[STAT_STABLE_STEP] = s->p[PARAM_STABLE_STEP];
     s->stats[STAT_OMEGA_MAX] = s->p[PARAM_OMEGA_MAX];

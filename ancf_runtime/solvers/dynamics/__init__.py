@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ...core.initial_state import InitialState
 from ...core.probes import Probe
 from ...core.results import Result
 from ...core.system import System
@@ -22,16 +23,18 @@ def run_dynamic(
     options: DynamicOptions,
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
+    start: InitialState | None = None,
 ) -> Result:
-    """Integrate from the initial state to options.end_time; failures return a failed Result."""
+    """Integrate from the initial state (the reference, or `start`: full coordinates, rates
+    and the start time) to options.end_time; failures return a failed Result."""
     engine_extra = {"engine": "python"}
     if options.engine != "python":
         from .. import cengine
 
         fallback = cengine.unsupported_reason(system, options)
         if not fallback:
-            return cengine.run_dynamic_c(system, options, probes, progress)
+            return cengine.run_dynamic_c(system, options, probes, progress, start)
         if options.engine == "c":
             raise ValueError(f"engine 'c' cannot run this model: {fallback}")
         engine_extra["engine_fallback"] = fallback
-    return run_python(system, options, probes, progress, engine_extra)
+    return run_python(system, options, probes, progress, engine_extra, start)

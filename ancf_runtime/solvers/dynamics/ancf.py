@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ...core.initial_state import InitialState
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats, build_result
 from ...core.system import System
@@ -67,10 +68,11 @@ def run_python(
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
     engine_extra: dict | None = None,
+    start: InitialState | None = None,
 ) -> Result:
-    """Integrate an ANCF system in the Python loop."""
+    """Integrate an ANCF system in the Python loop (from `start`, or the reference)."""
     stats = SolverStats()
-    trajectory = integrate(AncfProblem(system), options, stats, progress)
+    trajectory = integrate(AncfProblem(system, start), options, stats, progress)
     return trajectory_result(
         system, options, trajectory, stats, probes, engine_extra or {"engine": "python"}
     )

@@ -62,7 +62,7 @@ def integrate(
     stepper = stepper or stepper_class(options.integrator)(problem, options, stats)
     stepper.deadline = started + options.max_wall_time  # steppers with inner loops watch it
     out = Trajectory()
-    t = 0.0
+    t = float(getattr(problem, "start_time", 0.0))  # a restart continues its clock
     q0, v0 = problem.initial_state()
     stepper.initialize(t, q0, v0)
     fixed = control.is_fixed(options.adaptive, stepper.controls_step, stepper.estimates_error)
@@ -76,7 +76,7 @@ def integrate(
 
     interval = options.every * options.time_step
     end = options.end_time
-    sample = 1
+    sample = math.floor(t / interval + 1e-9) + 1  # the next sample time k * interval after t
     h = options.time_step
     h_min = control.min_step(options.time_step, options.max_step_cuts, fixed)
     successes_since_cut = 0  # fixed steps: a cut step grows back after 4 successes

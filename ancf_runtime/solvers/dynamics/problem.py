@@ -23,6 +23,7 @@ from typing import Protocol
 
 import numpy as np
 
+from ...core.initial_state import InitialState
 from ...core.linalg import Factorization, MatrixLayout
 from ...core.model import N_DOF
 from ...core.probes import energies
@@ -101,8 +102,10 @@ class AncfProblem:
     exact, so Newton converges quadratically on it.
     """
 
-    def __init__(self, system: System) -> None:
+    def __init__(self, system: System, start: InitialState | None = None) -> None:
         self.system = system
+        self.start = start.reduced(system) if start is not None else None
+        self.start_time = start.time if start is not None else 0.0
         self.n = system.n
         self.layout = system.layout
         length = max(beam.length for beam in system.model.beams)
@@ -115,6 +118,9 @@ class AncfProblem:
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The reference (or rigid rotation) of the System, or the given start state."""
+        if self.start is not None:
+            return self.start[0].copy(), self.start[1].copy()
         return self.system.initial_state()
 
     def full(self, q: np.ndarray, v: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +147,7 @@ class AncfProblem:
             for ld in system.model.loads
         )
         q0, v0 = self.initial_state()
-        _, v_full = self.full(q0, v0, 0.0)
+        _, v_full = self.full(q0, v0, self.start_time)
         kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
         gravity = mass * float(np.hypot(*system.model.gravity)) * length
         return ENERGY_FLOOR * (gravity + loads + kinetic) + 1e-300
