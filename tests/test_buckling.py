@@ -1,7 +1,8 @@
 """Linear buckling and modes about a static state against closed forms.
 
-The columns here are axially very stiff (L/h = 1000, P_cr / EA ~ 1e-7), so that the extensible
-element buckles at the inextensible Euler loads up to the discretization.
+The columns here are axially very stiff (benchmarks.structures.STIFF: L/h = 1000, P_cr / EA
+~ 1e-7), so that the extensible element buckles at the inextensible Euler loads up to the
+discretization; the pinned-pinned end runs on a roller (a long stiff link).
 """
 
 from __future__ import annotations
@@ -11,42 +12,13 @@ import math
 import numpy as np
 import pytest
 
-from ancf_runtime import Beam, Joint, Load, Model, System
 from ancf_runtime.app.pipeline import run_scene
 from ancf_runtime.solvers.analyses import run_buckling, run_modes
 from ancf_runtime.solvers.buckling import solve_buckling
-from benchmarks.cases import SCENES, Material
+from benchmarks.cases import SCENES
+from benchmarks.structures import EULER_RATIOS, STIFF, column
 
-H = 1e-3  # section height: L/h = 1000
-STIFF = Material(density=1000.0, youngs_modulus=1e9, area=H, second_moment=H**3 / 12)
-EI = STIFF.youngs_modulus * STIFF.second_moment
-
-
-def with_roller(model: Model, point, length: float = 10.0) -> None:
-    """Hold `point` in y and let it move along x: a long, light, stiff link pinned below it
-    (exactly a roller to first order about the reference, which is all linearizations use)."""
-    link = model.add_beam(Beam("link", (1.0, 0.0), (1.0, -length), 2, 1.0, 1e13, 1e-2, 1e-4))
-    model.add_joint(Joint("pin", link.end_point))
-    model.add_joint(Joint("revolute", point, link.start_point))
-
-
-def column(elements: int, support: str, axial_force: float) -> System:
-    """A beam along x (L = 1 m) with a pin or clamp at its start and an axial force at its end;
-    `pinned` puts the end on a roller."""
-    model = Model()
-    beam = model.add_beam(STIFF.beam("column", (0.0, 0.0), (1.0, 0.0), elements))
-    model.add_joint(Joint("clamp" if support == "fixed-free" else "pin", beam.start_point))
-    if support == "pinned-pinned":
-        with_roller(model, beam.end_point)
-    model.add_load(Load("force", beam.end_point, (axial_force, 0.0)))
-    return System(model)
-
-
-# Euler loads in units of the first one: fixed-free (2k-1)^2, pinned-pinned k^2
-EULER = {
-    "fixed-free": (math.pi**2 * EI / 4, [1, 9, 25]),
-    "pinned-pinned": (math.pi**2 * EI, [1, 4, 9]),
-}
+EI = STIFF.bending_stiffness
 
 
 @pytest.mark.parametrize("support", ["fixed-free", "pinned-pinned"])
@@ -54,10 +26,11 @@ def test_buckling_factors_are_the_euler_loads(support: str) -> None:
     """Factors of a unit-P_cr compression: 1, 9, 25 (fixed-free) and 1, 4, 9 (pinned-pinned).
     Measured errors at 16 elements: 9.5e-7, 1.8e-5, 1.0e-4 and 5.4e-6, 4.6e-5, 1.9e-4; the
     higher modes converge at fourth order, the first down to the beam's stretch (4 P/EA)."""
-    critical, ratios = EULER[support]
+    ratios = EULER_RATIOS[support]
     errors = []
     for elements in (8, 16):
-        solution = solve_buckling(column(elements, support, -critical), modes=3)
+        system, _ = column(elements, 1.0, material=STIFF, support=support)
+        solution = solve_buckling(system, modes=3)
         errors.append(np.abs(solution.factors / ratios - 1))
         assert solution.negative_eigenvalues == 0 and solution.load_factor == 0.0
     assert errors[1].max() < 3e-4 and errors[1][0] < 1e-5
@@ -66,9 +39,8 @@ def test_buckling_factors_are_the_euler_loads(support: str) -> None:
 
 def test_buckling_mode_shape_is_the_euler_shape() -> None:
     """The first fixed-free mode is w = 1 - cos(pi x / 2L) (shown relative to the tip)."""
-    system = column(16, "fixed-free", -EULER["fixed-free"][0])
+    system, beam = column(16, 1.0, material=STIFF)
     shape = solve_buckling(system, modes=1).shapes[0]
-    beam = system.model.beams[0]
     nodes = np.arange(beam.elements + 1)
     w = shape[4 * nodes + 1] / shape[4 * beam.elements + 1]
     x = nodes / beam.elements
@@ -78,11 +50,10 @@ def test_buckling_mode_shape_is_the_euler_shape() -> None:
 def test_buckling_about_a_static_state_gives_the_same_critical_factor() -> None:
     """About the static equilibrium at half the Euler load the critical load factor is still
     about 2 (the path is linear up to buckling); about a tension there is none."""
-    critical = EULER["fixed-free"][0]
-    result = run_buckling(column(16, "fixed-free", -0.5 * critical), modes=2, about="static")
+    result = run_buckling(column(16, 0.5, material=STIFF)[0], modes=2, about="static")
     assert result.ok and result.time.tolist() == [1.0]
     assert result.extra["buckling_factors"][0] == pytest.approx(2.0, rel=1e-5)
-    pulled = run_buckling(column(4, "fixed-free", critical), modes=2)
+    pulled = run_buckling(column(4, -1.0, material=STIFF)[0], modes=2)
     assert pulled.ok and len(pulled.extra["buckling_factors"]) == 0
     assert "no positive critical load factor" in pulled.message
 
@@ -91,14 +62,15 @@ def test_taut_beam_frequencies_about_the_static_state() -> None:
     """A pinned-pinned beam pulled by T: omega_n^2 = (n pi)^4 EI/(rho A) + (n pi)^2 T/(rho A)
     (L = 1), from about = "static"; about the reference the tension is not felt."""
     tension = 10 * EI
-    result = run_modes(column(16, "pinned-pinned", tension), modes=4, about="static")
+    taut, _ = column(16, -10 / np.pi**2, material=STIFF, support="pinned-pinned")
+    result = run_modes(taut, modes=4, about="static")
     assert result.ok
     mass = STIFF.density * STIFF.area
     n = np.arange(1, 4)
     exact = ((n * np.pi) ** 4 * EI + (n * np.pi) ** 2 * tension) / mass
     bending = result.extra["omega_squared"][result.extra["axial_fraction"] < 0.5][:3]
     assert np.abs(bending / exact - 1).max() < 2e-4  # measured 1.1e-6, 2.3e-5, 1.5e-4
-    slack = run_modes(column(16, "pinned-pinned", tension), modes=4)
+    slack = run_modes(taut, modes=4)
     assert slack.extra["omega_squared"][0] == pytest.approx(np.pi**4 * EI / mass, rel=1e-5)
 
 

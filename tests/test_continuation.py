@@ -17,40 +17,27 @@ import sys
 import numpy as np
 import pytest
 from scipy.optimize import brentq
-from scipy.special import ellipe, ellipk
-from test_stability import column, elastica_sway
 
-from ancf_runtime import Beam, Joint, Load, Model, System
 from ancf_runtime.app.pipeline import run_scene
 from ancf_runtime.solvers.continuation import solve_arc_length
 from benchmarks.cases import SCENES
+from benchmarks.structures import (
+    TRUSS,
+    TRUSS_BAR,
+    TRUSS_RISE,
+    column,
+    post_buckled_column,
+    truss,
+    truss_force,
+    truss_limit,
+)
 
-HALF_SPAN, RISE = 1.0, 0.1
-BAR = math.hypot(HALF_SPAN, RISE)
-E, AREA = 1e9, 1e-3
-EA = E * AREA
-P_MAX = 2 * EA * RISE**3 / (3 * math.sqrt(3) * BAR**3)
+RISE = TRUSS_RISE
+P_MAX = truss_limit(TRUSS.axial_stiffness, TRUSS_RISE, TRUSS_BAR)
 
 
-def truss_force(w: np.ndarray) -> np.ndarray:
-    return EA * (2 * RISE * w - w**2) * (RISE - w) / BAR**3
-
-
-def truss(load: float) -> System:
-    """The truss under `load` x P_max; stocky bars (radius of gyration l0 / 10) never buckle."""
-    second_moment = AREA * 0.01 * BAR**2
-    model = Model()
-    left = model.add_beam(
-        Beam("left", (-HALF_SPAN, 0), (0, RISE), 2, 1000.0, E, AREA, second_moment)
-    )
-    right = model.add_beam(
-        Beam("right", (0, RISE), (HALF_SPAN, 0), 2, 1000.0, E, AREA, second_moment)
-    )
-    model.add_joint(Joint("pin", left.start_point))
-    model.add_joint(Joint("pin", right.end_point))
-    model.add_joint(Joint("revolute", left.end_point, right.start_point))
-    model.add_load(Load("force", left.end_point, (0.0, -load * P_MAX)))
-    return System(model)
+def path_force(w: np.ndarray) -> np.ndarray:
+    return truss_force(w, TRUSS.axial_stiffness, TRUSS_RISE, TRUSS_BAR)
 
 
 def test_snap_through_follows_the_closed_form_path() -> None:
@@ -62,14 +49,14 @@ def test_snap_through_follows_the_closed_form_path() -> None:
     solution = solve_arc_length(system, max_load_step=0.1)
     assert solution.ok, solution.message
     w = RISE - solution.q[:, 4 * 2 + 1]  # the apex: node 2 of the left bar
-    assert np.abs(solution.load_factor * load * P_MAX - truss_force(w)).max() < 1e-12 * P_MAX
+    assert np.abs(solution.load_factor * load * P_MAX - path_force(w)).max() < 1e-12 * P_MAX
     assert np.all(np.diff(solution.path_length) > 0)
     falling = (w > RISE * (1 - 1 / math.sqrt(3))) & (w < RISE * (1 + 1 / math.sqrt(3)))
     assert np.array_equal(solution.negative_eigenvalues, falling.astype(int))
     assert falling.any() and solution.load_factor.min() < 0  # the path went through P < 0
     rising = solution.load_factor[w < RISE * (1 - 1 / math.sqrt(3))] * load  # in P_max
     assert 0.9 < rising.max() < 1.0
-    final = brentq(lambda x: truss_force(x) - load * P_MAX, 2 * RISE, 3 * RISE, xtol=1e-15)
+    final = brentq(lambda x: path_force(x) - load * P_MAX, 2 * RISE, 3 * RISE, xtol=1e-15)
     assert solution.load_factor[-1] == 1.0 and w[-1] == pytest.approx(final, rel=1e-9)
 
 
@@ -83,9 +70,7 @@ def test_arc_length_follows_the_post_buckled_column() -> None:
         system.shape_rows(system.locate(beam.end_point))[0]
         @ solution.final[system.element_dofs[-1]]
     )
-    sway = elastica_sway(2.0)
-    k = sway * math.pi / 2 * math.sqrt(2.0) / 2
-    axial = 2 * ellipe(k * k) / ellipk(k * k) - 1
+    sway, axial = post_buckled_column(2.0)
     assert abs(tip[1]) == pytest.approx(sway, rel=1e-3)
     assert tip[0] == pytest.approx(axial, abs=1e-3)
 

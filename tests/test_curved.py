@@ -26,6 +26,14 @@ from ancf_runtime.solvers.modal import solve_modes
 from ancf_runtime.solvers.settings import DynamicOptions
 from ancf_runtime.solvers.static import solve_static
 from benchmarks.cases import SCENES
+from benchmarks.structures import (
+    DADEPPO_SCHMIDT_LIMIT,
+    RING,
+    RING_RADIUS,
+    first_limit,
+    ring_omega_squared,
+    welded_ring,
+)
 from codegen import registry
 from codegen.symbolic import element, reference
 
@@ -170,23 +178,9 @@ def test_a_straight_reference_gives_the_straight_kernels(variant) -> None:
 
 
 # ---------------------------------------------------------------------------- models
-R, E, AREA, RHO = 1.0, 1e9, 1e-4, 1000.0
-SECOND_MOMENT = AREA * R**2 / 1e4  # EA R^2 / EI = 1e4
-EI = E * SECOND_MOMENT
-
-
-def ring(elements: int) -> tuple[System, Beam, Beam]:
-    """A full circle of two half circles (radius 1 m) welded at both ends, free in the plane."""
-    model = Model()
-    top = model.add_beam(
-        Beam("top", (R, 0), (-R, 0), elements, RHO, E, AREA, SECOND_MOMENT, arc=Arc(radius=R))
-    )
-    bottom = model.add_beam(
-        Beam("bottom", (-R, 0), (R, 0), elements, RHO, E, AREA, SECOND_MOMENT, arc=Arc(radius=R))
-    )
-    model.add_joint(Joint("weld", top.end_point, bottom.start_point))
-    model.add_joint(Joint("weld", bottom.end_point, top.start_point))
-    return System(model), top, bottom
+R, E, AREA, RHO = RING_RADIUS, RING.youngs_modulus, RING.area, RING.density
+SECOND_MOMENT = RING.second_moment  # EA R^2 / EI = 1e4
+EI = RING.bending_stiffness
 
 
 def test_a_welded_ring_is_stress_free_with_three_rigid_modes() -> None:
@@ -194,7 +188,7 @@ def test_a_welded_ring_is_stress_free_with_three_rigid_modes() -> None:
     section has zero N and M and the curvature 1/R; three rigid-body modes at zero, then the
     inextensible ring's flexural pairs omega_n^2 = EI n^2 (n^2 - 1)^2 / (rho A R^4 (n^2 + 1)),
     within 5e-5 (measured -1.9e-5 and -2.2e-5 at 2 x 32 elements: EA R^2/EI = 1e4)."""
-    system, top, _ = ring(32)
+    system, top, _ = welded_ring(32)
     qbar = system.initial_state()[0]
     force, _ = system.residual(qbar, 0.0)
     assert np.abs(force).max() < 1e-9 * E * AREA
@@ -210,8 +204,7 @@ def test_a_welded_ring_is_stress_free_with_three_rigid_modes() -> None:
         assert got == pytest.approx(value, abs=tolerance)
     modes = solve_modes(system, modes=7)
     assert np.all(modes.frequencies_hz[:3] == 0.0) and modes.negative_eigenvalues == 0
-    n = np.array([2, 2, 3, 3])
-    exact = EI * n**2 * (n**2 - 1) ** 2 / (RHO * AREA * R**4 * (n**2 + 1))
+    exact = ring_omega_squared(np.array([2, 2, 3, 3]), EI, RHO * AREA, R)
     assert np.abs(modes.omega_squared[3:7] / exact - 1).max() < 5e-5
 
 
@@ -259,13 +252,6 @@ def test_curved_beams_need_a_pointwise_bending_model() -> None:
         System(model)
 
 
-def parabola_peak(x: np.ndarray, y: np.ndarray) -> float:
-    """The maximum of the parabola through the sampled maximum and its two neighbours."""
-    i = int(np.argmax(y))
-    a, b, _ = np.polyfit(x[i - 1 : i + 2], y[i - 1 : i + 2], 2)
-    return float(np.polyval([a, b, _], -b / (2 * a)))
-
-
 def test_deep_arch_snaps_through_at_the_published_limit_load() -> None:
     """The shipped deep_arch scene (40 elements, max_load_step 0.02 here): the first limit point
     at P R^2/EI = 8.97 of DaDeppo & Schmidt (1975) within 0.5 %. Measured (parabola through the
@@ -276,9 +262,8 @@ def test_deep_arch_snaps_through_at_the_published_limit_load() -> None:
     assert result.ok, result.message
     lam = result.time
     first = int(np.argmax(np.diff(lam) < 0))  # the first sample after which the load falls
-    window = slice(0, first + 2)
-    limit = 10 * parabola_peak(result.extra["path_length"][window], lam[window])
-    assert limit == pytest.approx(8.97, rel=5e-3)
+    limit = 10 * first_limit(lam, result.extra["path_length"])
+    assert limit == pytest.approx(DADEPPO_SCHMIDT_LIMIT, rel=5e-3)
     negative = result.extra["negative_eigenvalues"]
     assert np.all(negative[: first - 1] == 0) and negative[first + 1] == 1
     assert lam[-1] == 1.0 and negative[-1] == 0

@@ -14,9 +14,6 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.sparse as sps
-from conftest import SLENDER, slender_beam
-from scipy.optimize import brentq
-from scipy.special import ellipk
 
 from ancf_runtime import Beam, Joint, Model, System
 from ancf_runtime.app.pipeline import run_scene
@@ -25,23 +22,7 @@ from ancf_runtime.solvers.dynamics.problem import STRETCH_LIMIT
 from ancf_runtime.solvers.modal import solve_modes
 from ancf_runtime.solvers.static import STABILITY_RESOLUTION, solve_static
 from benchmarks.cases import SCENES
-
-EI = SLENDER.youngs_modulus * SLENDER.second_moment
-P_CR = math.pi**2 * EI / 4  # L = 1 m
-
-
-def column(elements: int, ratio: float, imperfection: float = 0.0):
-    """The fixed-free column under ratio * P_cr, with a side force imperfection * P."""
-    p = ratio * P_CR
-    return slender_beam(elements, "clamp", ("force", (-p, -imperfection * p)))
-
-
-def elastica_sway(ratio: float) -> float:
-    """Side sway of the tip / L of the post-buckled fixed-free elastica: 2 k / K(k), with
-    K(k) = (pi/2) sqrt(P / P_cr) and k = sin(alpha / 2), alpha the tip slope."""
-    target = math.pi / 2 * math.sqrt(ratio)
-    k = brentq(lambda k: ellipk(k * k) - target, 1e-9, 1 - 1e-12, xtol=1e-15)
-    return 2 * k / target
+from benchmarks.structures import column, post_buckled_column
 
 
 # ---------------------------------------------------------------------------- inertia
@@ -71,7 +52,7 @@ def test_load_stepping_follows_the_stable_post_buckled_branch() -> None:
         system.shape_rows(system.locate(beam.end_point))[0]
         @ solution.final[system.element_dofs[-1]]
     )
-    assert abs(tip[1]) == pytest.approx(elastica_sway(1.15), rel=1e-2)
+    assert abs(tip[1]) == pytest.approx(post_buckled_column(1.15)[0], rel=1e-2)
     modes = solve_modes(system, modes=2, qbar=solution.qbar[-1])
     assert modes.negative_eigenvalues == 0 and np.all(modes.omega_squared > 0)
 

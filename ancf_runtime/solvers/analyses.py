@@ -37,18 +37,8 @@ __all__ = [
 
 def solve_equilibrium(system: System, options: StaticOptions) -> StaticSolution:
     """The static equilibrium path under the full loads, by the options' path following."""
-    if options.continuation == "arc-length":
-        return solve_arc_length(
-            system,
-            load_steps=options.load_steps,
-            tolerance=options.tolerance,
-            max_iterations=options.max_iterations,
-            min_increment=options.min_increment,
-            max_load_step=options.max_load_step,
-            follow_unstable=options.follow_unstable,
-            max_steps=options.max_steps,
-        )
-    return solve_static(
+    solve = solve_arc_length if options.continuation == "arc-length" else solve_static
+    return solve(
         system,
         load_steps=options.load_steps,
         tolerance=options.tolerance,

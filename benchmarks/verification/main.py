@@ -28,6 +28,7 @@ from .hard_cases import section_berzeri, section_long, section_stiff
 from .paper import section_paper, section_paper_energy
 from .rotation import section_spin_up, section_whirling
 from .section import Context, Section
+from .structures import section_curved, section_paths, section_stability
 from .time_steps import section_rigid_limit, section_time_order
 
 SECTIONS: dict[str, Callable[[Context], Section]] = {
@@ -45,11 +46,15 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
     "locking": section_locking,
     "whirl": section_whirling,
     "failure": section_failure,
+    "stability": section_stability,
+    "paths": section_paths,
+    "curved": section_curved,
     "findings": section_findings,
 }
 # Longest first, so that the workers finish together.
 COST_ORDER = (
     "energy",
+    "paths",
     "spin",
     "stiff",
     "order",
@@ -64,11 +69,14 @@ COST_ORDER = (
     "rollup",
     "locking",
     "modes",
+    "stability",
+    "curved",
 )
 PART_TITLES = {
     "paper": "## 1. The paper reproduced",
     "elastica": "## 2. Convergence against references no one here computed",
     "stiff": "## 3. Hard cases: numerical stability",
+    "stability": "## 5. Structures: stability, buckling, path following, curved beams",
     "findings": "## Findings about the runtime",
 }
 
