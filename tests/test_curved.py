@@ -202,6 +202,11 @@ def test_a_welded_ring_is_stress_free_with_three_rigid_modes() -> None:
         probe = Probe("p", kind, top.at(0.3))
         got = evaluate_probe(system, probe, system.q_reference[None, :], None)[0, 0]
         assert got == pytest.approx(value, abs=tolerance)
+    deflection = Probe("d", "deflection", top.at(2.0), top.at(0.5))
+    c, s = math.cos(0.3), math.sin(0.3)
+    turned = system.q_reference.reshape(-1, 2) @ np.array([[c, s], [-s, c]])  # rigid rotation
+    for q in (system.q_reference, turned.ravel()):
+        assert np.abs(evaluate_probe(system, deflection, q[None, :], None)).max() < 1e-12
     modes = solve_modes(system, modes=7)
     assert np.all(modes.frequencies_hz[:3] == 0.0) and modes.negative_eigenvalues == 0
     exact = ring_omega_squared(np.array([2, 2, 3, 3]), EI, RHO * AREA, R)

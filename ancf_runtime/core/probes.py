@@ -33,7 +33,8 @@ class Probe:
     """A quantity at a beam point, sampled with the results.
 
     `deflection` is the paper's [u1, u2] = A(theta)^T (r(at) - r(frame)) - [s_at - s_frame, 0],
-    with theta the slope angle at `frame` (default: the start of the beam of `at`).
+    with theta the slope angle at `frame` (default: the start of the beam of `at`); on a curved
+    beam the subtracted offset is the reference's own, A(theta0)^T (r0(at) - r0(frame)).
     """
 
     name: str
@@ -117,6 +118,19 @@ def evaluate_probe(
         theta = np.arctan2(base[:, 3], base[:, 2])
         dx, dy = tip[:, 0] - base[:, 0], tip[:, 1] - base[:, 1]
         c, s = np.cos(theta), np.sin(theta)
+        model = system.model
+        if model.beam(probe.at.beam).curved or model.beam(frame.beam).curved:
+            # the reference's own offset in the frame's reference slope (a curved reference)
+            tip0, base0 = (
+                point_states(system, system.q_reference[None, :], p)[0] for p in (probe.at, frame)
+            )
+            theta0 = np.arctan2(base0[3], base0[2])
+            d0 = tip0[:2] - base0[:2]
+            offset = (
+                np.cos(theta0) * d0[0] + np.sin(theta0) * d0[1],
+                -np.sin(theta0) * d0[0] + np.cos(theta0) * d0[1],
+            )
+            return np.c_[c * dx + s * dy - offset[0], -s * dx + c * dy - offset[1]]
         reference = probe.at.arc_length - frame.arc_length if frame.beam == probe.at.beam else 0.0
         return np.c_[c * dx + s * dy - reference, -s * dx + c * dy]
     return section_values(system, q, probe.at)[:, [_SECTION_INDEX[probe.type]]]
