@@ -297,6 +297,8 @@ second_moment = 1e-8
         ("{ radius = 0.0 }", "", "beams[0].arc.radius", "non-zero"),
         ("{ through = [0.0, 0.0] }", "", "beams[0].arc", "on the line from start to end"),
         ("{ center = [0.0, 0.0] }", "", "beams[0].arc.center", "unknown key 'center'"),
+        ("{ through = [1e300, 0.0] }", "", "beams[0].arc", "overflow"),
+        ("{ radius = 1e14 }", "", "beams[0].arc", "too flat"),
         ("{ radius = 1.0 }", '[model]\nbending = "linear"\n', "beams[0].arc", "bending model"),
     ],
 )

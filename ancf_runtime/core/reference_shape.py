@@ -43,12 +43,26 @@ class Arc:
             object.__setattr__(self, "through", (x, y))
 
     def resolve(self, start: Pair, end: Pair) -> ArcGeometry:
-        """The arc from start to end; ValueError when the points admit none."""
-        if self.radius is not None:
-            return _from_radius(np.asarray(start, float), np.asarray(end, float), self.radius)
-        return _through(
-            np.asarray(start, float), np.asarray(end, float), np.asarray(self.through, float)
-        )
+        """The arc from start to end; ValueError when the points admit none, or none that double
+        precision represents (an arc so flat that its centre is lost to round-off)."""
+        a, b = np.asarray(start, float), np.asarray(end, float)
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                if self.radius is not None:
+                    geometry = _from_radius(a, b, self.radius)
+                else:
+                    geometry = _through(a, b, np.asarray(self.through, float))
+                ends = geometry.position_at(np.array([0.0, geometry.length]))
+        except (OverflowError, FloatingPointError):
+            raise ValueError("the arc's numbers overflow: give a smaller radius or point") from None
+        chord = float(np.hypot(*(b - a)))
+        miss = max(float(np.hypot(*(ends[0] - a))), float(np.hypot(*(ends[1] - b))))
+        if not (geometry.length > 0 and miss <= 1e-9 * chord):
+            raise ValueError(
+                f"the arc (radius {geometry.radius:.6g} m) is too flat for its chord of {chord:g} m "
+                "to be represented: use a straight beam"
+            )
+        return geometry
 
 
 @dataclass(frozen=True)
