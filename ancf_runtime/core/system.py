@@ -41,10 +41,16 @@ class _Group:
     elements: np.ndarray
     module: kernels.KernelModule
     inputs: dict[str, np.ndarray] = field(default_factory=dict)
+    _plain: bool = field(init=False, repr=False)  # no kernel of the module takes extra inputs
+
+    def __post_init__(self) -> None:
+        self._plain = not any(k.extra_inputs for k in self.module.kernels.values())
 
     def extra(self, kernel: str, rows: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
         """The extra inputs of `kernel` for the group's rows (all, or an index array into the
         group's elements, e.g. repeated over samples), in argument order; () for none."""
+        if self._plain:  # every straight formulation: nothing to look up on the hot path
+            return ()
         names = getattr(self.module, kernel).extra_inputs
         if not names:
             return ()
