@@ -21,7 +21,6 @@ from ancf_runtime import Beam, Formulation, Joint, Load, Model, Probe, System, k
 from ancf_runtime.app.pipeline import run_scene
 from ancf_runtime.core.probes import evaluate_probe
 from ancf_runtime.core.reference_shape import Arc
-from ancf_runtime.solvers.cengine.library import unsupported_reason
 from ancf_runtime.solvers.modal import solve_modes
 from ancf_runtime.solvers.settings import DynamicOptions
 from ancf_runtime.solvers.static import solve_static
@@ -232,22 +231,34 @@ def test_quarter_circle_cantilever_follows_castigliano() -> None:
     assert (tip[1] - R) / scale == pytest.approx(0.5, rel=2e-3)
 
 
-def test_curved_beams_run_dynamics_in_the_python_loop() -> None:
-    """The C engine names why it cannot run curved beams; the Python loop conserves energy."""
+def test_curved_beams_run_in_the_c_engine_as_in_the_python_loop() -> None:
+    """A pinned quarter-circle hook swinging under gravity: the C engine carries the curved
+    elements' reference as its extra per-element input and takes the Python loop's steps
+    (same tip to round-off); both conserve the energy of the energy-conserving scheme."""
+    from ancf_runtime import run_dynamic
+
     model = Model(gravity=(0.0, -9.81))
     beam = model.add_beam(
         Beam("hook", (R, 0), (0, R), 8, RHO, E, AREA, SECOND_MOMENT, arc=Arc(radius=R))
     )
     model.add_joint(Joint("pin", beam.start_point))
     system = System(model)
-    options = DynamicOptions(integrator="energy-conserving", time_step=1e-3, end_time=0.2)
-    assert "curved reference" in unsupported_reason(system, options)
-    from ancf_runtime import run_dynamic
-
-    result = run_dynamic(system, options)
-    assert result.ok and result.extra["engine"] == "python"
-    total = result.energy["total"]
-    assert np.abs(total - total[0]).max() < 1e-6 * result.energy["kinetic"].max()
+    if system.backend != "c":
+        pytest.skip("no C compiler: the C engine does not run")
+    probes = (Probe("tip", "position", beam.end_point),)
+    runs = {}
+    for engine in ("c", "python"):
+        options = DynamicOptions(
+            integrator="energy-conserving", time_step=1e-3, end_time=0.2, engine=engine
+        )
+        runs[engine] = run_dynamic(system, options, probes)
+        assert runs[engine].ok and runs[engine].extra["engine"] == engine
+        total = runs[engine].energy["total"]
+        assert np.abs(total - total[0]).max() < 1e-6 * runs[engine].energy["kinetic"].max()
+    c, python = runs["c"], runs["python"]
+    assert c.stats.steps == python.stats.steps
+    np.testing.assert_allclose(c.probes["tip"], python.probes["tip"], rtol=0, atol=1e-9 * R)
+    assert np.ptp(c.probes["tip"][:, 1]) > 0.01 * R  # it swings
 
 
 def test_curved_beams_need_a_pointwise_bending_model() -> None:

@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import N_DOF, Point
+from .element_inputs import kernel_inputs
+from .model import MAX_NAME_LENGTH, N_DOF, Point
 
 if TYPE_CHECKING:
     from .system import System
@@ -43,6 +44,10 @@ class Probe:
     frame: Point | None = None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not 0 < len(self.name) <= MAX_NAME_LENGTH:
+            raise ValueError(
+                f"probe name {str(self.name)[:20]!r} must have 1 to {MAX_NAME_LENGTH} characters"
+            )
         if self.type not in PROBE_TYPES:
             raise ValueError(
                 f"probe {self.name!r}: unknown type {self.type!r}; allowed: {', '.join(PROBE_TYPES)}"
@@ -59,7 +64,20 @@ class Probe:
         return PROBE_TYPES[self.type][1]
 
 
-def _chunks(n_samples: int, per_sample: int):
+def checked_probes(probes: tuple[Probe, ...] | list[Probe]) -> tuple[Probe, ...]:
+    """The probes of a run; ValueError for a duplicate name (one probe's data would be lost)."""
+    seen: set[str] = set()
+    for probe in probes:
+        if not isinstance(probe, Probe):
+            raise ValueError(f"probes are Probe(name, type, at) objects, got {probe!r:.60}")
+        if probe.name in seen:
+            raise ValueError(f"duplicate probe name {probe.name!r}: each probe needs its own name")
+        seen.add(probe.name)
+    return tuple(probes)
+
+
+def sample_chunks(n_samples: int, per_sample: int):
+    """Slices of the samples, so that one kernel call gets at most about 131,000 rows."""
     step = max(1, _MAX_ROWS // max(per_sample, 1))
     for start in range(0, n_samples, step):
         yield slice(start, min(start + step, n_samples))
@@ -85,17 +103,9 @@ def section_values(system: System, q: np.ndarray, point: Point) -> np.ndarray:
     rows = np.ascontiguousarray(q[:, system.element_dofs[k]])
     n = len(rows)
     out = np.zeros((n, 4))
-    local = int(np.flatnonzero(group.elements == k)[0])
-    group.module.section_at(
-        rows,
-        np.full(n, location.position),
-        np.full(n, system.length[k]),
-        np.full(n, system.youngs_modulus[k]),
-        np.full(n, system.area[k]),
-        np.full(n, system.second_moment[k]),
-        *group.extra("section_at", np.full(n, local)),
-        out,
-    )
+    kernel = group.module.section_at
+    at = np.searchsorted(group.elements, k)  # the element's row in its group
+    kernel(rows, np.full(n, location.position), *kernel_inputs(system, group, kernel, [at], n), out)
     return out
 
 
@@ -141,29 +151,19 @@ def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, 
     n_samples, ne = len(q), system.n_elements
     result = {name: np.zeros(n_samples) for name in ("kinetic", "axial", "bending", "gravity")}
     gx, gy = system.model.gravity
-    for chunk in _chunks(n_samples, ne):
+    for chunk in sample_chunks(n_samples, ne):
         m = chunk.stop - chunk.start
         rows = np.ascontiguousarray(q[chunk][:, system.element_dofs].reshape(m * ne, N_DOF))
         length, density, area = (
             np.tile(a, m) for a in (system.length, system.density, system.area)
         )
-        youngs_modulus, second_moment = (
-            np.tile(system.youngs_modulus, m),
-            np.tile(system.second_moment, m),
-        )
         elastic = np.zeros((m * ne, 2))
         for group in system.groups:
             index = (np.arange(m)[:, None] * ne + group.elements[None, :]).ravel()
             out = np.zeros((len(index), 2))
-            group.module.elastic_energy(
-                np.ascontiguousarray(rows[index]),
-                length[index],
-                youngs_modulus[index],
-                area[index],
-                second_moment[index],
-                *group.extra("elastic_energy", np.tile(np.arange(len(group.elements)), m)),
-                out,
-            )
+            kernel = group.module.elastic_energy
+            inputs = kernel_inputs(system, group, kernel, repeat=m)
+            kernel(np.ascontiguousarray(rows[index]), *inputs, out)
             elastic[index] = out
         result["axial"][chunk] = elastic[:, 0].reshape(m, ne).sum(axis=1)
         result["bending"][chunk] = elastic[:, 1].reshape(m, ne).sum(axis=1)

@@ -8,7 +8,6 @@ reduced matrices keep the sparsity of the chain. Element loops are vectorized ke
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,6 +15,7 @@ import scipy.sparse as sps
 
 from .. import kernels
 from .constraints import constraint_rows, eliminate, right_hand_side
+from .element_inputs import group_inputs, kernel_inputs, module_extra_inputs
 from .linalg import MatrixLayout
 from .model import N_DOF, Formulation, Joint, Model, Point
 
@@ -40,28 +40,22 @@ class _Group:
     formulation: Formulation
     elements: np.ndarray
     module: kernels.KernelModule
+    #: Extra per-element kernel inputs by name, one row per element of the group
+    #: (core/element_inputs.py): a user formulation's parameters, a curved element's reference.
     inputs: dict[str, np.ndarray] = field(default_factory=dict)
-    _plain: bool = field(init=False, repr=False)  # no kernel of the module takes extra inputs
+    #: kernel name -> its per-element inputs for all the group's elements, built on first use
+    #: (element_inputs.kernel_inputs): the hot path of every force call looks them up once.
+    call_inputs: dict[str, list[np.ndarray]] = field(default_factory=dict, repr=False)
 
-    def __post_init__(self) -> None:
-        self._plain = not any(k.extra_inputs for k in self.module.kernels.values())
 
-    def extra(self, kernel: str, rows: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
-        """The extra inputs of `kernel` for the group's rows (all, or an index array into the
-        group's elements, e.g. repeated over samples), in argument order; () for none."""
-        if self._plain:  # every straight formulation: nothing to look up on the hot path
-            return ()
-        names = getattr(self.module, kernel).extra_inputs
-        if not names:
-            return ()
-        missing = [name for name in names if name not in self.inputs]
-        if missing:
-            raise ValueError(
-                f"{self.module.name}.{kernel} needs the per-element inputs {', '.join(missing)}"
-            )
-        if rows is None:
-            return tuple(self.inputs[name] for name in names)
-        return tuple(np.ascontiguousarray(self.inputs[name][rows]) for name in names)
+def _elastic_module(formulation: Formulation, curved: bool, backend: str) -> kernels.KernelModule:
+    """The elastic kernels of a formulation: a user formulation's file, or a variant (its
+    curved-reference kernels for the elements of curved beams)."""
+    f = formulation
+    if f.file is not None:
+        return kernels.load_formulation(f.file, f.quadrature, backend)
+    reference = "curved" if curved else "straight"
+    return kernels.load_variant(f.axial, f.bending, f.quadrature, backend, reference)
 
 
 class System:
@@ -92,14 +86,7 @@ class System:
                 lengths.append(le)
                 props.append((beam.density, beam.youngs_modulus, beam.area, beam.second_moment))
                 beam_of.append(b)
-            if beam.curved:  # nodes on the arc, slopes its unit tangents (s is arc length)
-                s = le * np.arange(beam.elements + 1)
-                nodes = np.c_[beam.position_at(s), beam.tangent_at(s)]
-                reference.extend(nodes.ravel())
-            else:
-                for j in range(beam.elements + 1):
-                    r = np.asarray(beam.start) + j * le * beam.direction
-                    reference.extend([*r, *beam.direction])
+            reference.extend(beam.reference_nodes().ravel())
             n += 4 * (beam.elements + 1)
         self.n_full = n
         self.beam_offsets = offsets
@@ -120,26 +107,34 @@ class System:
             beam = self.model.beams[b]
             key = (self.model.formulation_of(beam), beam.curved)
             by_formulation.setdefault(key, []).append(k)
-        self.groups = []
-        for (f, curved), ks in by_formulation.items():
-            elements = np.array(ks, dtype=np.intp)
-            if not curved:
-                module = kernels.load_variant(f.axial, f.bending, f.quadrature, backend)
-                self.groups.append(_Group(f, elements, module))
-                continue
-            module = kernels.load_variant(f.axial, f.bending, f.quadrature, backend, "curved")
-            reference = np.ascontiguousarray(self.q_reference[self.element_dofs[elements]])
-            self.groups.append(_Group(f, elements, module, {"reference": reference}))
+        self.groups = [
+            _Group(f, np.array(ks, dtype=np.intp), _elastic_module(f, curved, backend))
+            for (f, curved), ks in by_formulation.items()
+        ]
+        for group in self.groups:  # the beams' elements are consecutive, in beam order
+            beams, counts = np.unique(self.element_beam[group.elements], return_counts=True)
+            group.inputs = group_inputs(
+                [self.model.beams[b] for b in beams],
+                counts.tolist(),
+                module_extra_inputs(group.module),
+                group.module.parameter_units,
+            )
         self.backend = self.common.backend
 
     def locate(self, point: Point) -> Location:
         """Element and Y of a beam point (an interior node is Y = 0 of the element after it)."""
         self.model.check_point(point, "point")
-        beam = self.model.beam(point.beam)
+        elements, positions = self.locate_arc(point.beam, np.array([point.arc_length]))
+        return Location(int(elements[0]), float(positions[0]))
+
+    def locate_arc(self, beam_name: str, arc_length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Elements and Y of many arc lengths (m) along one beam, vectorized; see locate."""
+        beam = self.model.beam(beam_name)
         le = beam.length / beam.elements
-        s = min(max(point.arc_length, 0.0), beam.length)
-        k = min(math.floor(s / le), beam.elements - 1)
-        return Location(self.beam_first_element[beam.name] + k, min(max(s / le - k, 0.0), 1.0))
+        s = np.clip(np.asarray(arc_length, float), 0.0, beam.length)
+        k = np.minimum(np.floor(s / le).astype(np.intp), beam.elements - 1)
+        positions = np.clip(s / le - k, 0.0, 1.0)
+        return self.beam_first_element[beam.name] + k, positions
 
     def shape_rows(self, location: Location) -> tuple[np.ndarray, np.ndarray]:
         """S(Y) and S'(Y) (2x8 each) of a location, evaluated by the point_state kernel."""
@@ -304,16 +299,8 @@ class System:
             else:
                 e, f = np.ascontiguousarray(coordinates[k]), np.empty((len(k), N_DOF))
                 j = np.empty((len(k), N_DOF, N_DOF)) if jacobian else None
-            group.module.elastic_force(
-                e,
-                self.length[k],
-                self.youngs_modulus[k],
-                self.area[k],
-                self.second_moment[k],
-                *group.extra("elastic_force"),
-                f,
-                j,
-            )
+            kernel = group.module.elastic_force
+            kernel(e, *kernel_inputs(self, group, kernel), f, j)
             if len(self.groups) > 1:
                 forces[k] = f
                 if jacobian:

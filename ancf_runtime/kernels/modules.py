@@ -11,7 +11,7 @@ from __future__ import annotations
 import ctypes
 import importlib.util
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -36,12 +36,6 @@ def _import_numpy_module(path: Path) -> ModuleType:
     return module
 
 
-#: The inputs every elastic kernel takes, in this order (position only at a point); whatever
-#: inputs a module's kernel lists after them are per-element extras that the caller supplies by
-#: name (the reference shape of curved beams, the material parameters of user formulations).
-STANDARD_INPUTS = ("e", "position", "length", "youngs_modulus", "area", "second_moment")
-
-
 @dataclass(frozen=True)
 class Kernel:
     """One element kernel with argument checking; `impl` is the NumPy function or C symbol."""
@@ -50,17 +44,6 @@ class Kernel:
     signature: tuple[tuple[str, str, tuple[int, ...], bool], ...]
     impl: Any
     backend: str
-
-    extra_inputs: tuple[str, ...] = field(init=False, default=())
-    """Names of the inputs after the standard ones, in argument order."""
-
-    def __post_init__(self) -> None:
-        extra = tuple(
-            name
-            for name, role, _, _ in self.signature
-            if role == "input" and name not in STANDARD_INPUTS
-        )
-        object.__setattr__(self, "extra_inputs", extra)
 
     def __call__(self, *arrays: np.ndarray | None) -> None:
         if len(arrays) != len(self.signature):
@@ -94,8 +77,22 @@ class Kernel:
             self.impl(*arrays)
 
 
+_WARNED: set[str] = set()
+
+
+def warn_once(message: str, stacklevel: int = 2) -> None:
+    """A UserWarning that this process shows once, however many modules hit the same cause."""
+    if message not in _WARNED:
+        _WARNED.add(message)
+        warnings.warn(message, stacklevel=stacklevel + 1)
+
+
 class KernelModule:
-    """The kernels of one generated module, as attributes (``module.elastic_force(...)``)."""
+    """The kernels of one generated module, as attributes (``module.elastic_force(...)``).
+
+    backend: "c" or "numpy", what runs; numpy_reason: why NumPy runs ("" on C): the backend
+    asked for, or the reason the C library could not be built.
+    """
 
     def __init__(self, name: str, folder: Path, backend: str) -> None:
         if backend not in BACKENDS:
@@ -105,7 +102,10 @@ class KernelModule:
         python = _import_numpy_module(folder / f"{name}.py")
         self.variant = python.VARIANT
         self.operation_counts = python.OPERATION_COUNTS
+        #: A user formulation's parameters and their units (user_formulations.py); else none.
+        self.parameter_units: dict[str, str] = {}
         library = None
+        self.numpy_reason = "the NumPy backend was asked for" if backend == "numpy" else ""
         if backend in ("auto", "c"):
             try:
                 library = compiler.load_library(folder / f"{name}.c")
@@ -114,9 +114,8 @@ class KernelModule:
                     raise KernelUnavailable(
                         f"the C backend is unavailable: {error}", setting="backend"
                     ) from error
-                warnings.warn(
-                    f"C kernels unavailable ({error}); using the NumPy backend", stacklevel=3
-                )
+                self.numpy_reason = f"C kernels unavailable: {error}"
+                warn_once(f"{self.numpy_reason}; using the NumPy backend", stacklevel=3)
         self.backend = "c" if library is not None else "numpy"
         if library is not None:
             abi = getattr(library, f"ancf_{name}_abi_version")()
@@ -149,7 +148,9 @@ class KernelModule:
 _LOADED: dict[tuple[str, str], KernelModule] = {}
 
 
-def _load(name: str, folder: Path, backend: str) -> KernelModule:
+def load_folder(name: str, folder: Path, backend: str) -> KernelModule:
+    """The module `name` of a folder of generated files, loaded once per process and backend
+    (module names are unique: a user formulation's includes the hash of its file)."""
     key = (name, backend)
     if key not in _LOADED:
         _LOADED[key] = KernelModule(name, folder, backend)
@@ -161,12 +162,12 @@ def load_module(name: str, backend: str = "auto") -> KernelModule:
     if name not in manifest()["modules"]:
         shipped = ", ".join(sorted(manifest()["modules"]))
         raise ValueError(f"no shipped kernel module {name!r} (shipped: {shipped})")
-    return _load(name, generated_dir(), backend)
+    return load_folder(name, generated_dir(), backend)
 
 
 def load_common(backend: str = "auto") -> KernelModule:
     """Mass, gravity, load and kinematics kernels (formulation independent)."""
-    return _load(common_module(), generated_dir(), backend)
+    return load_folder(common_module(), generated_dir(), backend)
 
 
 def load_variant(
@@ -182,4 +183,4 @@ def load_variant(
     folder = generated_dir()
     if name not in manifest()["modules"]:
         folder = generate_on_demand(name, axial, bending, quadrature, reference)
-    return _load(name, folder, backend)
+    return load_folder(name, folder, backend)

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..core.probes import Probe
-from ..core.results import Result, SolverStats, build_result
+from ..core.probes import Probe, checked_probes
+from ..core.results import Result, SolverStats, build_result, warn_if_failed
 from ..core.system import System
 from .continuation import solve_arc_length
 from .dynamics import run_dynamic
@@ -68,15 +68,17 @@ def run_static(
     **settings: Any,
 ) -> Result:
     """Static equilibrium under the full loads, by Newton with adaptive load stepping or
-    arc-length continuation (continuation = "arc-length").
+    arc-length continuation (continuation = "arc-length"); a failure returns a failed Result
+    and warns (RunFailedWarning).
 
     options, or its fields as keywords (continuation, load_steps, tolerance, max_iterations,
     max_load_step, follow_unstable, max_steps, ...). The result holds the stability of every sample
     (extra["negative_eigenvalues"]).
     """
+    probes = checked_probes(probes)
     options = options or StaticOptions(**settings)
     solution = solve_equilibrium(system, options)
-    return build_result(
+    result = build_result(
         "static",
         system,
         solution.load_factor,
@@ -89,6 +91,8 @@ def run_static(
         method=solution.method,
         extra=solution.extra(),
     )
+    warn_if_failed(result)
+    return result
 
 
 def _base_state(
@@ -121,6 +125,7 @@ def run_modes(
     """
     from .modal import solve_modes
 
+    probes = checked_probes(probes)
     options = options or ModalOptions(**settings)
     start = time.perf_counter()
     qbar, load_factor, static = _base_state(system, options.about, options.static)
@@ -168,6 +173,7 @@ def run_buckling(
     about the reference or a static equilibrium under the full loads."""
     from .buckling import solve_buckling
 
+    probes = checked_probes(probes)
     options = options or BucklingOptions(**settings)
     start = time.perf_counter()
     qbar, load_factor, static = _base_state(system, options.about, options.static)
@@ -207,7 +213,8 @@ def _linearization_stats(static: StaticSolution | None, start: float) -> SolverS
 def _failed_linearization(
     analysis: str, system: System, static: StaticSolution, probes: tuple[Probe, ...], start: float
 ) -> Result:
-    return build_result(
+    """The failed result of modes or buckling whose static state was not found (it warns)."""
+    result = build_result(
         analysis,
         system,
         static.load_factor[-1:],
@@ -219,3 +226,5 @@ def _failed_linearization(
         message=_static_failure(analysis, static),
         method=static.method,
     )
+    warn_if_failed(result, stacklevel=3)
+    return result

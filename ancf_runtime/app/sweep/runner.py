@@ -17,13 +17,15 @@ import copy
 import os
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any, TextIO
 
+from ..pipeline import announce_compiles
 from ..progress import SweepProgress
 from ..scene import Scene, scene_from_data
 from .cases import CaseOutcome, CaseTask, init_local_worker, run_case, warm_key, warm_up_here
@@ -39,23 +41,91 @@ def _local_workers(requested: int | None, tasks: int) -> int:
 
 
 class _LocalPool:
-    """The cases in a spawn-safe process pool sized to the cores."""
+    """The cases in a spawn-safe process pool sized to the cores.
+
+    A worker that dies (a crash, the out-of-memory killer) breaks the whole pool and every
+    unfinished future with it, although only one case killed it. The unfinished cases are then
+    run again one by one, each in a fresh single-worker pool: a case that kills its worker again
+    is failed with that message, the others complete.
+    """
 
     def __init__(self, tasks: list[CaseTask], workers: int | None) -> None:
         count = _local_workers(workers, len(tasks))
         self.where = f"{count} local process{'es' * (count != 1)}"
-        self.pool = ProcessPoolExecutor(
-            count, mp_context=get_context("spawn"), initializer=init_local_worker
-        )
+        self.pool = _pool(count)
         self.futures = {self.pool.submit(run_case, task): task for task in tasks}
 
     def finished(self) -> Iterator[tuple[CaseTask, Future]]:
-        for future in as_completed(self.futures):
-            yield self.futures[future], future
+        done: set[str] = set()
+        try:
+            for future in as_completed(self.futures):
+                if isinstance(future.exception(), BrokenProcessPool):
+                    break
+                done.add(self.futures[future].digest)
+                yield self.futures[future], future
+            else:
+                return
+        except BrokenProcessPool:
+            pass
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        for task in (t for t in self.futures.values() if t.digest not in done):
+            yield task, _alone(task)
 
     def close(self) -> None:
         """Cancel what has not started; wait for running cases (Ctrl-C stops them too)."""
         self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _pool(count: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(
+        count, mp_context=get_context("spawn"), initializer=init_local_worker
+    )
+
+
+def _alone(task: CaseTask, function: Callable[[CaseTask], CaseOutcome] = run_case) -> Future:
+    """Run one case in a pool of its own; a worker death becomes the case's failed outcome."""
+    pool = _pool(1)
+    try:
+        future = pool.submit(function, task)
+        future.exception()  # wait
+        if not isinstance(future.exception(), BrokenProcessPool):
+            return future
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    died: Future = Future()
+    died.set_result(
+        CaseOutcome(
+            {
+                "status": "failed",
+                "message": "the worker process died while running this case (a crash, or the "
+                "out-of-memory killer); its results are lost",
+                "wall_time": None,
+                "has_results": False,
+            }
+        )
+    )
+    return died
+
+
+def _keep(out: Path, case: Case, outcome: CaseOutcome) -> dict[str, Any]:
+    """Save a finished case. If its result folder cannot be written (a full disk, a name too
+    long), a failed record says so, so that a rerun does not retry it forever; if not even the
+    record can be written, the case stays pending."""
+    try:
+        return save_case(out, case, outcome)
+    except OSError as error:
+        failed = CaseOutcome(
+            {
+                "status": "failed",
+                "message": f"writing the case's results failed: {error.strerror or error}",
+                "wall_time": outcome.record.get("wall_time"),
+                "has_results": False,
+            }
+        )
+        try:
+            return save_case(out, case, failed)
+        except OSError:
+            return {"status": "pending", "message": f"cannot write its record: {error}"}
 
 
 def _distributed(file: Path) -> Any:
@@ -140,8 +210,11 @@ def run_sweep(
     summary_only: bool = False,
     progress: bool = True,
     stream: TextIO = sys.stderr,
+    progress_mode: str = "auto",
 ) -> SweepReport:
-    """Run a sweep into `out`, skipping the cases an earlier run finished; returns a report."""
+    """Run a sweep into `out`, skipping the cases an earlier run finished; returns a report.
+
+    progress_mode: "auto", "bar", "log" or "none" (app.progress); progress=False is "none"."""
     started = time.perf_counter()
     spec = load_sweep(path)
     if scheduler is not None:
@@ -166,7 +239,7 @@ def run_sweep(
         for digest, case in unique.items()
         if digest not in records
     ]
-    bar = SweepProgress(stream, len(unique), enabled=progress)
+    bar = SweepProgress(stream, len(unique), enabled=progress, mode=progress_mode)
 
     def update() -> None:
         bar.update(len(records), sum(r["status"] == "failed" for r in records.values()))
@@ -177,7 +250,8 @@ def run_sweep(
     try:
         if tasks and scheduler is None:
             # compile into the cache once, here, before the workers load from it
-            warm_up_here({warm_key(s): s for s in map(_scene_of, tasks)}.values())
+            with announce_compiles(bar.note):
+                warm_up_here({warm_key(s): s for s in map(_scene_of, tasks)}.values())
             runner = _LocalPool(tasks, workers)
         elif tasks:
             runner = _DaskCluster(tasks, scheduler, spec.path)
@@ -185,14 +259,10 @@ def run_sweep(
             case = unique[task.digest]
             try:
                 outcome = future.result()
-            except Exception as error:  # a lost worker, a broken pool: rerun retries it
-                records[case.digest] = {
-                    "status": "failed",
-                    "message": f"worker error: {type(error).__name__}: {error}",
-                }
-            else:
-                if not outcome.interrupted:
-                    records[case.digest] = save_case(out, case, outcome)
+            except Exception:  # a lost Dask worker: the case stays pending, a rerun runs it
+                continue
+            if not outcome.interrupted:
+                records[case.digest] = _keep(out, case, outcome)
             update()
     except KeyboardInterrupt:
         interrupted = True

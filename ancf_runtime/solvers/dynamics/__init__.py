@@ -9,8 +9,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ...core.initial_state import InitialState
-from ...core.probes import Probe
-from ...core.results import Result
+from ...core.probes import Probe, checked_probes
+from ...core.results import Result, warn_if_failed
 from ...core.system import System
 from ..settings import DynamicOptions
 from .ancf import run_python
@@ -26,7 +26,20 @@ def run_dynamic(
     start: InitialState | None = None,
 ) -> Result:
     """Integrate from the initial state (the reference, or `start`: full coordinates, rates
-    and the start time) to options.end_time; failures return a failed Result."""
+    and the start time) to options.end_time; a failure returns a failed Result and warns
+    (RunFailedWarning)."""
+    result = _integrate(system, options, checked_probes(probes), progress, start)
+    warn_if_failed(result)
+    return result
+
+
+def _integrate(
+    system: System,
+    options: DynamicOptions,
+    probes: tuple[Probe, ...],
+    progress: Callable[[float, float, int], None] | None,
+    start: InitialState | None,
+) -> Result:
     engine_extra = {"engine": "python"}
     if options.engine != "python":
         from .. import cengine
