@@ -212,6 +212,27 @@ def test_a_welded_ring_is_stress_free_with_three_rigid_modes() -> None:
     assert np.abs(modes.omega_squared[3:7] / exact - 1).max() < 5e-5
 
 
+def test_the_fields_of_a_ring_at_rest_are_stress_free_and_its_model_round_trips() -> None:
+    """The fields along the beams (every Gauss point of both halves) of the welded ring at rest:
+    N = M = 0 and the curvature 1/R; a Result of it rebuilds its model, arcs included, from
+    the stored data (load_result's path) with the same reference coordinates."""
+    from ancf_runtime.core.fields import compute_fields
+    from ancf_runtime.core.serialize import model_from_data, model_to_data
+
+    system, _, _ = welded_ring(32)
+    fields = compute_fields(system, system.q_reference[None, :])
+    for name, value, tolerance in (
+        ("normal_force", 0.0, 1e-9),
+        ("bending_moment", 0.0, 1e-9),
+        ("curvature", 1 / R, 1e-3),
+    ):
+        got = fields.gauss[name]
+        assert got.shape == (1, 2 * 32 * 2) and np.abs(got - value).max() < tolerance, name
+    again = System(model_from_data(model_to_data(system.model)), backend="numpy")
+    assert [b.arc for b in again.model.beams] == [b.arc for b in system.model.beams]
+    np.testing.assert_array_equal(again.q_reference, system.q_reference)
+
+
 def test_quarter_circle_cantilever_follows_castigliano() -> None:
     """Clamped at (R, 0), free at (0, R), a small tip force Fx: dx = Fx R^3/EI (3 pi/4 - 2),
     dy = Fx R^3 / (2 EI) for the inextensible arc (the stretch adds 1e-4)."""

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from .. import kernels
+from .element_inputs import kernel_inputs
 from .model import N_DOF, Model, Point
 from .probes import sample_chunks
 from .quantities import FIELD_ALIASES, FIELD_NAMES
@@ -119,19 +120,20 @@ def gauss_values(system: System, q: np.ndarray) -> np.ndarray:
     points = np.asarray(kernels.field_points())
     samples, ne, g = len(q), system.n_elements, len(points)
     out = np.zeros((samples, ne, g, 4))
-    params = (system.length, system.youngs_modulus, system.area, system.second_moment)
     for group in system.groups:
         k = group.elements
+        kernel = group.module.section_at
+        each = np.repeat(np.arange(len(k)), g)  # the group's rows, each at its g points
         for chunk in sample_chunks(samples, len(k) * g):
             m = chunk.stop - chunk.start
             rows = q[chunk][:, system.element_dofs[k]]  # (m, len(k), 8)
             rows = np.repeat(rows[:, :, None, :], g, axis=2).reshape(-1, N_DOF)
             n = len(rows)
             section = np.zeros((n, 4))
-            group.module.section_at(
+            kernel(
                 np.ascontiguousarray(rows),
                 np.tile(points, m * len(k)),
-                *(np.ascontiguousarray(np.tile(np.repeat(p[k], g), m)) for p in params),
+                *kernel_inputs(system, group, kernel, each, m),
                 section,
             )
             out[chunk][:, k] = section.reshape(m, len(k), g, 4)
