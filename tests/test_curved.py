@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy as sp
 from conftest import needs_compiler, random_elements, relative_error
 
-from ancf_runtime import Beam, Formulation, Joint, Load, Model, Probe, System, kernels
+from ancf_runtime import Beam, Formulation, Joint, Load, Model, ModelError, Probe, System, kernels
 from ancf_runtime.app.pipeline import run_scene
 from ancf_runtime.core.probes import evaluate_probe
 from ancf_runtime.core.reference_shape import Arc
@@ -286,6 +287,16 @@ def test_curved_beams_need_a_pointwise_bending_model() -> None:
     model = Model(formulation=Formulation(bending="average-strain"))
     model.add_beam(Beam("a", (R, 0), (0, R), 4, RHO, E, AREA, SECOND_MOMENT, arc=Arc(radius=R)))
     with pytest.raises(ValueError, match="curved: its bending model must be one of exact"):
+        System(model)
+
+
+def test_user_formulations_refuse_curved_beams() -> None:
+    """A user formulation measures from a straight reference: a curved beam with one is refused
+    before any kernel is generated, naming the beam."""
+    file = Path(__file__).parent / "formulations" / "green_lagrange_exact.py"
+    model = Model(formulation=Formulation(file=str(file)))
+    model.add_beam(Beam("a", (R, 0), (0, R), 4, RHO, E, AREA, SECOND_MOMENT, arc=Arc(radius=R)))
+    with pytest.raises(ModelError, match="beam 'a' is curved: user formulations take straight"):
         System(model)
 
 
