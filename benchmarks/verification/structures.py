@@ -8,7 +8,18 @@ import math
 import numpy as np
 import scipy.linalg
 
-from ancf_runtime import Arc, Beam, Joint, Load, Model, Probe, System, run_static
+from ancf_runtime import (
+    Arc,
+    Beam,
+    DynamicOptions,
+    Joint,
+    Load,
+    Model,
+    Probe,
+    System,
+    run_dynamic,
+    run_static,
+)
 from ancf_runtime.app.pipeline import run_scene
 from ancf_runtime.core.probes import evaluate_probe
 from ancf_runtime.solvers.analyses import run_buckling, run_modes
@@ -220,6 +231,35 @@ def section_paths(ctx: Context) -> Section:
     return sec
 
 
+def _curved_engines() -> str:
+    """The C engine against the Python loop on a swinging curved beam (the reference of the
+    curved elements is the engine's extra per-element input)."""
+    model = Model(gravity=(0.0, -9.81))
+    beam = model.add_beam(Beam("hook", (1, 0), (0, 1), 8, **RING.params(), arc=Arc(radius=1.0)))
+    model.add_joint(Joint("pin", beam.start_point))
+    system = System(model)
+    if system.backend != "c":
+        return "The C engine did not run here (no C compiler): its curved-beam check is skipped."
+    probes = (Probe("tip", "position", beam.end_point),)
+    runs = {}
+    for engine in ("c", "python"):
+        options = DynamicOptions(
+            integrator="energy-conserving", time_step=1e-3, end_time=0.5, engine=engine
+        )
+        runs[engine] = run_dynamic(system, options, probes)
+    c, python = runs["c"], runs["python"]
+    gap = float(np.abs(c.probes["tip"] - python.probes["tip"]).max())
+    total = c.energy["total"]
+    drift = float(np.abs(total - total[0]).max() / c.energy["kinetic"].max())
+    return (
+        "The C engine runs curved beams (the elements' reference is its extra per-element "
+        "input): a pinned quarter-circle hook (R = 1 m, 8 elements) swinging under gravity for "
+        f"0.5 s, energy-conserving, takes {c.stats.steps} steps in C and {python.stats.steps} in "
+        f"the Python loop, the tips {gap:.3g} m apart at most, the total energy within "
+        f"{drift:.3g} of the largest kinetic energy."
+    )
+
+
 def section_curved(ctx: Context) -> Section:
     sec = Section("curved", "5.3 Curved beams: a welded ring and a quarter circle", ctx)
     rows = []
@@ -273,6 +313,7 @@ def section_curved(ctx: Context) -> Section:
         "From 8 elements on the tip is within 5e-4 of the closed forms, whose inextensible arc "
         "leaves out a stretch of the order of EI/(EA R^2) = 1e-4."
     )
+    sec.say(_curved_engines())
     result = run_scene(SCENES / "cantilever_modes.toml", PLUCK)
     tip = result.probes["tip"][:, 1]
     crossings = result.time[1:][np.diff(np.sign(tip)) != 0]
