@@ -99,8 +99,12 @@ def generate_standard(out: Path) -> list[Path]:
 
 
 def generate_variant(variant: ModelVariant, out: Path) -> list[Path]:
-    """One variant's files (NumPy, C and its C stepper), e.g. into the on-demand kernel cache."""
-    return write(emit([registry.variant_module(variant)]), out)
+    """One variant's files (NumPy, C and its C stepper) and its damping module's, e.g. into the
+    on-demand kernel cache (a curved variant has none: damping takes straight references)."""
+    modules = [registry.variant_module(variant)]
+    if not variant.curved:
+        modules.append(registry.damping_module(variant))
+    return write(emit(modules), out)
 
 
 def generate_variant_files(

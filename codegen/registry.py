@@ -7,12 +7,13 @@ from .contract import (
     BENDING_MODELS,
     COMMON_MODULE,
     FLOATING_FRAME_MODULE,
+    MACHINES_MODULE,
     MAX_MODES,
     QUADRATURES,
     ModelVariant,
 )
 from .program import ModuleSpec
-from .symbolic import floating_frame_kernels, kernels
+from .symbolic import damping, floating_frame_kernels, kernels, machines
 
 #: Variants shipped in generated/. The others are generated on demand into the kernel cache.
 STANDARD_VARIANTS: tuple[ModelVariant, ...] = (
@@ -59,6 +60,27 @@ def variant_module(variant: ModelVariant) -> ModuleSpec:
     )
 
 
+def damping_module(variant: ModelVariant) -> ModuleSpec:
+    """The Kelvin-Voigt damping force of one formulation (loaded by damped models only)."""
+    return ModuleSpec(
+        variant.damping_module_name,
+        f"Kelvin-Voigt damping of the planar ANCF beam element: {variant.describe()}.",
+        None,
+        (damping.damping_force_kernel(variant),),
+    )
+
+
+def machines_module() -> ModuleSpec:
+    """Follower and distributed loads, rigid bodies and servos on the beams."""
+    return ModuleSpec(
+        MACHINES_MODULE,
+        "Machines on planar ANCF beams: follower and distributed loads, rigid bodies at a beam "
+        "point, servos on slope angles; forces with their Jacobians.",
+        None,
+        machines.kernels(),
+    )
+
+
 def floating_frame_module() -> ModuleSpec:
     """The floating-frame beam (both variants, 1..MAX_MODES modes)."""
     return ModuleSpec(
@@ -77,4 +99,6 @@ def standard_modules() -> list[ModuleSpec]:
         *(variant_module(v) for v in STANDARD_VARIANTS),
         *(variant_module(v) for v in CURVED_VARIANTS),
         floating_frame_module(),
+        *(damping_module(v) for v in STANDARD_VARIANTS),
+        machines_module(),
     ]

@@ -86,7 +86,7 @@ def probes_figure(result: ResultData, name: str | None = None) -> Any:
             axes.plot(result.time, values[:, c], label=f"{component} [{probe.unit}]")
         axes.set_ylabel(f"{probe.name} [{probe.unit}]")
         axes.set_title(
-            f"{probe.name}: {probe.type.replace('_', ' ')} at {probe.at}", fontsize="medium"
+            f"{probe.name}: {probe.type.replace('_', ' ')} at {probe.where}", fontsize="medium"
         )
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
@@ -156,7 +156,8 @@ def load_displacement_figure(result: ResultData, name: str | None = None) -> Any
             draw(axes, values[:, c] - shift, ("d" if moved else "") + component)
         what = "displacement" if moved else probe.type.replace("_", " ")
         axes.set_xlabel(f"{probe.name} {what} [{probe.unit}]")
-        axes.set_title(f"{probe.name} at {probe.at} m", fontsize="medium")
+        unit = " m" if probe.at is not None else ""
+        axes.set_title(f"{probe.name} at {probe.where}{unit}", fontsize="medium")
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
     grid[0].set_ylabel("load factor [-]")
@@ -224,8 +225,8 @@ def draw_model(
         artists += axes.plot(
             x, y, marker, mfc=face, mec="black", ms=size, zorder=5, label=label, ls="none"
         )
-    for mass in getattr(model, "masses", ()):  # point masses, where a model has them
-        x, y = drawn.point(mass.at)[k]
+    for body in model.bodies:  # point masses and rigid bodies, where a model has them
+        x, y = drawn.point(body.at)[k]
         artists += axes.plot(x, y, "o", color="C3", ms=8, zorder=5)
     for beam in model.beams if names else ():
         x, y = drawn.point(beam.at(beam.length / 2))[k]

@@ -55,6 +55,11 @@ def check_supported(model: Model, beam_name: str | None = None, probes: tuple = 
     beam = model.beams[0] if beam_name is None else model.beam(beam_name)
     if beam.curved:
         raise ValueError("the floating-frame model's beam is straight; a curved beam needs ANCF")
+    if model.has_machines or any(j.type == "slider" for j in model.joints):
+        raise ValueError(
+            "the floating-frame model has no damping, bodies, motors, sliders, follower or "
+            "distributed loads; use ANCF for this model"
+        )
     joint = root_joint(model, beam)
     if joint.type == "clamp" and model.initial_angular_velocity != 0.0:
         raise ValueError(

@@ -10,12 +10,21 @@ from .manifest import (
     common_module,
     curved_bending,
     field_points,
+    machines_module,
     manifest,
     model_options,
     stepper_file,
     variant_module_name,
 )
-from .modules import Kernel, KernelModule, load_common, load_module, load_variant
+from .modules import (
+    Kernel,
+    KernelModule,
+    load_common,
+    load_damping,
+    load_machines,
+    load_module,
+    load_variant,
+)
 from .on_demand import KernelUnavailable
 from .user_formulations import FormulationUnavailable, load_formulation, read_source
 
@@ -30,9 +39,12 @@ __all__ = [
     "curved_bending",
     "field_points",
     "load_common",
+    "load_damping",
     "load_formulation",
+    "load_machines",
     "load_module",
     "load_variant",
+    "machines_module",
     "manifest",
     "model_options",
     "read_source",

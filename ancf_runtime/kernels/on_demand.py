@@ -51,11 +51,19 @@ def import_generator() -> ModuleType:
 
 
 def generate_on_demand(
-    module_name: str, axial: str, bending: str, quadrature: str, reference: str = "straight"
+    module_name: str,
+    axial: str,
+    bending: str,
+    quadrature: str,
+    wanted: str | None = None,
+    reference: str = "straight",
 ) -> Path:
-    """Generate a non-standard variant into the cache (needs SymPy); returns its folder."""
+    """Generate a non-standard variant (and its damping module) into the cache (needs SymPy);
+    returns its folder. wanted: the module that must be there (default: the variant's);
+    reference: "curved" for a curved-reference variant."""
     folder = on_demand_dir(module_name)
-    if (folder / f"{module_name}.py").exists() and (folder / f"{module_name}.c").exists():
+    wanted = wanted or module_name
+    if (folder / f"{wanted}.py").exists() and (folder / f"{wanted}.c").exists():
         return folder
     try:
         generator = import_generator()
@@ -77,6 +85,11 @@ def generate_on_demand(
             )
         with contextlib.suppress(OSError):  # another process won the race; its folder is equivalent
             os.replace(staging, folder)
+        if staging.exists():  # an older folder without every file: add the missing ones
+            for path in staging.iterdir():
+                with contextlib.suppress(OSError):
+                    if not (folder / path.name).exists():
+                        os.replace(path, folder / path.name)
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)

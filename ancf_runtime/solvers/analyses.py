@@ -140,6 +140,17 @@ def run_modes(
             "(reported as negative frequencies, their growth rates)"
         )
     stats = _linearization_stats(static, start)
+    extra = {
+        "frequencies_hz": solution.frequencies_hz,
+        "omega_squared": solution.omega_squared,
+        "mode_shapes": solution.shapes,
+        "axial_fraction": solution.axial_fraction,
+        "about": options.about,
+        "unstable_modes": unstable,
+        "negative_eigenvalues": solution.negative_eigenvalues,
+    }
+    if solution.damping_ratios is not None:
+        extra["damping_ratio"] = solution.damping_ratios
     return build_result(
         "modes",
         system,
@@ -150,15 +161,7 @@ def run_modes(
         probes=probes,
         message=message,
         method="shift-invert",
-        extra={
-            "frequencies_hz": solution.frequencies_hz,
-            "omega_squared": solution.omega_squared,
-            "mode_shapes": solution.shapes,
-            "axial_fraction": solution.axial_fraction,
-            "about": options.about,
-            "unstable_modes": unstable,
-            "negative_eigenvalues": solution.negative_eigenvalues,
-        },
+        extra=extra,
     )
 
 

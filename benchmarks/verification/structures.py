@@ -1,4 +1,4 @@
-"""Sections 5.1-5.3: stability and buckling, path following through limit points, curved beams,
+"""Sections 6.1-6.3: stability and buckling, path following through limit points, curved beams,
 against closed forms and published values (benchmarks.structures)."""
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def _slender_cantilever(elements: int, axial_ratio: float) -> System:
 
 
 def section_stability(ctx: Context) -> Section:
-    sec = Section("stability", "5.1 Stability, linear buckling and modes about a loaded state", ctx)
+    sec = Section("stability", "6.1 Stability, linear buckling and modes about a loaded state", ctx)
     counts = ctx.pick((8, 16, 32), (8, 16))
     rows = []
     for support in ("fixed-free", "pinned-pinned"):
@@ -153,7 +153,7 @@ def section_stability(ctx: Context) -> Section:
 
 def section_paths(ctx: Context) -> Section:
     sec = Section(
-        "paths", "5.2 Path following: a snap-through, the post-buckled column, the deep arch", ctx
+        "paths", "6.2 Path following: a snap-through, the post-buckled column, the deep arch", ctx
     )
     solution = solve_arc_length(truss(1.5), max_load_step=0.1)
     limit = truss_limit(TRUSS.axial_stiffness, TRUSS_RISE, TRUSS_BAR)
@@ -261,7 +261,7 @@ def _curved_engines() -> str:
 
 
 def section_curved(ctx: Context) -> Section:
-    sec = Section("curved", "5.3 Curved beams: a welded ring and a quarter circle", ctx)
+    sec = Section("curved", "6.3 Curved beams: a welded ring and a quarter circle", ctx)
     rows = []
     for elements in ctx.pick((8, 16, 32), (8, 16)):
         system, _, _ = welded_ring(elements)

@@ -21,6 +21,7 @@ from ...core.model import (
     QUADRATURES,
     ROTATION_PROFILES,
 )
+from ...core.profiles import PROFILE_KINDS
 from ...core.quantities import FIELD_ALIASES
 from ...kernels import BACKENDS
 from ...solvers.settings import ANALYSES, OPTIONS_OF_ANALYSIS
@@ -38,12 +39,28 @@ __all__ = [
     "MAX_ELEMENTS",
     "NAME_PATTERN",
     "PROBE_TYPES",
+    "PROFILE_TABLE_KEYS",
     "QUADRATURES",
     "ROTATION_PROFILES",
     "SOLVER_KEYS",
     "scene_fields",
 ]
 
+#: The keys of a time profile's inline table (app.scene.profiles checks them per profile).
+PROFILE_TABLE_KEYS = (
+    "profile",
+    "value",
+    "duration",
+    "rate",
+    "amplitude",
+    "frequency",
+    "phase",
+    "mean",
+    "size",
+    "start",
+    "points",
+    "file",
+)
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
 BEAM_FORMULATIONS = ("ancf", "floating-frame")
 PROBE_TYPES = tuple(probes.PROBE_TYPES)
@@ -73,8 +90,10 @@ KEYS: dict[str, tuple[str, ...]] = {
         "solver",
         "output",
         "probes",
+        "masses",
+        "motors",
     ),
-    "model": ("axial", "bending", "quadrature", "gravity", "formulation"),
+    "model": ("axial", "bending", "quadrature", "gravity", "formulation", "mass_damping"),
     "beams": (
         "name",
         "start",
@@ -88,12 +107,17 @@ KEYS: dict[str, tuple[str, ...]] = {
         "modes",
         "stiffening",
         "parameters",
+        "damping",
         "arc",
     ),
+    "beams.damping": ("axial", "bending"),
     "beams.arc": ("radius", "through"),
-    "joints": ("type", "at", "between", "rotation", "name"),
-    "joints.rotation": ("profile", "angular_velocity", "ramp_time"),
-    "loads": ("type", "at", "value", "ramp_time"),
+    "joints": ("type", "at", "between", "rotation", "name", "direction"),
+    "joints.rotation": ("angular_velocity", "ramp_time", *PROFILE_TABLE_KEYS),
+    "loads": ("type", "at", "value", "ramp_time", "time", "beam", "frame"),
+    "profile": PROFILE_TABLE_KEYS,
+    "masses": ("name", "at", "mass", "inertia", "offset"),
+    "motors": ("name", "at", "between", "torque", "angle", "stiffness", "damping"),
     "initial": ("angular_velocity", "from", "at", "static", "release"),
     "solver": SOLVER_KEYS,
     "output": (
@@ -107,7 +131,7 @@ KEYS: dict[str, tuple[str, ...]] = {
         "scale",
         "color_by",
     ),
-    "probes": ("name", "type", "at", "frame"),
+    "probes": ("name", "type", "at", "frame", "motor"),
 }
 
 
@@ -115,6 +139,7 @@ KEYS: dict[str, tuple[str, ...]] = {
 # unit in the description), and REQUIRED where the reader needs the key; TABLE and TABLES name
 # nested tables (KEYS has their keys).
 TABLE, TABLES = "table", "array of tables"
+PROFILE = "time profile"  # a number (a constant) or an inline table of KEYS["profile"]
 REQUIRED = "required"
 POINT_TEXT = 'a beam point: "<beam>.start", "<beam>.end" or "<beam>@<arc length in m>"'
 POINT = {"type": "string", "pattern": r"^[A-Za-z_][A-Za-z0-9_-]*(\.start|\.end|@.+)$"}
@@ -128,6 +153,31 @@ def _enum(values: tuple[str, ...]) -> dict:
     return {"type": "string", "enum": list(values)}
 
 
+def _profile_types(required: bool) -> dict[str, tuple]:
+    """The keys of a time profile's inline table (units in app.scene.profiles)."""
+    return {
+        "profile": (
+            _enum(PROFILE_KINDS),
+            "constant, ramp, spin-up, harmonic, rest-to-rest or table",
+            *((REQUIRED,) if required else ()),
+        ),
+        "value": ({"type": "number"}, "constant and ramp: the settled value; default 1"),
+        "duration": (POSITIVE, "s: ramp, spin-up and rest-to-rest"),
+        "rate": ({"type": "number"}, "spin-up: the final rate (value per s)"),
+        "amplitude": ({"type": "number"}, "harmonic: default 1"),
+        "frequency": (NOT_NEGATIVE, "harmonic: Hz"),
+        "phase": ({"type": "number"}, "harmonic: rad; default 0"),
+        "mean": ({"type": "number"}, "harmonic: the value it oscillates about; default 0"),
+        "size": ({"type": "number"}, "rest-to-rest: the change of value"),
+        "start": (NOT_NEGATIVE, "rest-to-rest: s, when the move begins; default 0"),
+        "points": (
+            {"type": "array", "items": PAIR, "minItems": 1},
+            "table: [[t, value], ...], t in s, piecewise linear",
+        ),
+        "file": ({"type": "string"}, "table: a CSV file of t, value rows next to the scene"),
+    }
+
+
 def _integer(minimum: int, maximum: int | None = None) -> dict:
     return {"type": "integer", "minimum": minimum, **({"maximum": maximum} if maximum else {})}
 
@@ -139,11 +189,13 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
         "model": (TABLE, "element formulation and gravity"),
         "beams": (TABLES, "stress-free beams, straight or arcs (at least one)", REQUIRED),
         "joints": (TABLES, "supports and connections"),
-        "loads": (TABLES, "point forces and moments"),
+        "loads": (TABLES, "point, follower and distributed forces and moments"),
         "initial": (TABLE, "initial state"),
         "solver": (TABLE, "settings of the analysis"),
         "output": (TABLE, "what is stored and drawn"),
         "probes": (TABLES, "quantities to record"),
+        "masses": (TABLES, "point masses and rigid bodies attached at beam points"),
+        "motors": (TABLES, "torques and servos on slope angles"),
     },
     "model": {
         "axial": (_enum(AXIAL_MODELS), "axial strain model"),
@@ -154,6 +206,7 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
             {"type": "string"},
             "a user formulation: a Python file of energy densities, relative to the scene",
         ),
+        "mass_damping": (NOT_NEGATIVE, "alpha in 1/s: the damping force alpha M v"),
     },
     "beams": {
         "name": (NAME, "unique among the beams", REQUIRED),
@@ -171,6 +224,7 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
             {"type": "object", "additionalProperties": {"type": "number"}},
             "with [model] formulation: the formulation's parameters, in its units",
         ),
+        "damping": (TABLE, "Kelvin-Voigt material damping"),
         "arc": (TABLE, "a circular stress-free reference shape from start to end"),
     },
     "beams.arc": {
@@ -183,38 +237,70 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
             "[x, y] in m: a point the arc passes through (any arc short of a circle)",
         ),
     },
+    "beams.damping": {
+        "axial": (NOT_NEGATIVE, "retardation time tau_a of the axial strain in s"),
+        "bending": (NOT_NEGATIVE, "retardation time tau_b of the curvature in s"),
+    },
     "joints": {
         "type": (
             _enum(JOINT_TYPES),
-            "pin and clamp hold a point; revolute and weld join two",
+            "pin and clamp hold a point; revolute and weld join two; slider keeps one on a line",
             REQUIRED,
         ),
-        "at": (POINT, f"pin and clamp: {POINT_TEXT}"),
+        "at": (POINT, f"pin, clamp and slider: {POINT_TEXT}"),
         "between": (
             {"type": "array", "items": POINT, "minItems": 2, "maxItems": 2},
             "revolute and weld: two points at the same place",
         ),
         "rotation": (TABLE, "clamp only: a prescribed angle theta(t)"),
         "name": (NAME, "labels the joint's reactions (default joint<i>)"),
+        "direction": (PAIR, "slider only: [dx, dy], the direction of its line"),
     },
     "joints.rotation": {
-        "profile": (
-            _enum(ROTATION_PROFILES),
-            "theta = w t, or the spin-up of Kane et al.",
+        **_profile_types(required=True),
+        "angular_velocity": (
+            {"type": "number"},
+            f"w in rad/s: the rate form, with profile {' or '.join(ROTATION_PROFILES)}",
+        ),
+        "ramp_time": (NOT_NEGATIVE, "T in s with angular_velocity (> 0 for spin-up)"),
+    },
+    "profile": _profile_types(required=True),
+    "loads": {
+        "type": (
+            _enum(LOAD_TYPES),
+            "a point force, a concentrated moment, a follower force or a line load",
             REQUIRED,
         ),
-        "angular_velocity": ({"type": "number"}, "w in rad/s", REQUIRED),
-        "ramp_time": (NOT_NEGATIVE, "T in s (> 0 for spin-up)"),
-    },
-    "loads": {
-        "type": (_enum(LOAD_TYPES), "a point force or a concentrated moment", REQUIRED),
-        "at": (POINT, POINT_TEXT, REQUIRED),
+        "at": (POINT, f"not for distributed loads: {POINT_TEXT}"),
         "value": (
             {"oneOf": [PAIR, {"type": "number"}]},
-            "force: [Fx, Fy] in N; moment: N m, counter-clockwise",
+            "force: [Fx, Fy] in N; follower: [along, across the slope] in N; moment: N m, "
+            "counter-clockwise; distributed: [qx, qy] in N/m",
             REQUIRED,
         ),
         "ramp_time": (NOT_NEGATIVE, "s: dynamic runs ramp the load up linearly"),
+        "time": (PROFILE, "the load factor's time profile; default 1"),
+        "beam": (NAME, "distributed only: the beam it covers"),
+        "frame": (_enum(("global", "local")), "distributed only: components global or local"),
+    },
+    "masses": {
+        "name": (NAME, "unique among the masses", REQUIRED),
+        "at": (POINT, POINT_TEXT, REQUIRED),
+        "mass": (POSITIVE, "kg", REQUIRED),
+        "inertia": (NOT_NEGATIVE, "kg m^2 about the centre of mass; default 0"),
+        "offset": (PAIR, "m: the centre of mass from at, in the frame of the slope; default 0"),
+    },
+    "motors": {
+        "name": (NAME, "unique among the motors", REQUIRED),
+        "at": (POINT, f"the driven point (against the ground without between): {POINT_TEXT}"),
+        "between": (
+            {"type": "array", "items": POINT, "minItems": 2, "maxItems": 2},
+            "[base, driven]: the torque acts on the second, its reaction on the first",
+        ),
+        "torque": (PROFILE, "N m, counter-clockwise"),
+        "angle": (PROFILE, "rad: a servo drives the relative slope angle to it"),
+        "stiffness": (POSITIVE, "servo: N m/rad"),
+        "damping": (NOT_NEGATIVE, "servo: N m s/rad; default 0"),
     },
     "initial": {
         "angular_velocity": ({"type": "number"}, "rad/s about the first pin or clamp"),
@@ -246,7 +332,8 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
     "probes": {
         "name": (NAME, "unique among the probes", REQUIRED),
         "type": (_enum(PROBE_TYPES), "the quantity", REQUIRED),
-        "at": (POINT, POINT_TEXT, REQUIRED),
+        "at": (POINT, f"every type but motor_angle and motor_torque: {POINT_TEXT}"),
         "frame": (POINT, "deflection only: the point whose slope is the frame"),
+        "motor": (NAME, "motor_angle and motor_torque: the motor's name"),
     },
 }
