@@ -144,3 +144,30 @@ def test_lowest_modes_of_slender_beams_keep_their_accuracy() -> None:
         errors.append(abs(first / omega - 1))
     assert errors[0] < 2e-7 and errors[1] < 1.5e-8 and errors[2] < 1e-9
     assert errors[0] / errors[1] > 10 and errors[1] / errors[2] > 10
+
+
+def test_a_follower_tension_is_stable_though_its_symmetric_part_is_not() -> None:
+    """A tangential follower pull at a cantilever's tip: EI w'''' = F w'' with w''(L) = w'''(L) = 0
+    (the force turns with the tip, so it carries no shear) has no non-trivial solution for any
+    F, so no divergence. The tangent is non-symmetric; its symmetric part has a negative
+    eigenvalue here, which the stability count must not read: it counts the eigenvalues of
+    (K, M) with a negative real part (0), and the static run ends ok."""
+    from ancf_runtime import Load
+    from ancf_runtime.solvers.inertia import negative_count, negative_eigenvalues
+
+    model = Model()
+    beam = model.add_beam(Beam("b", (0.0, 0.0), (1.0, 0.0), 4, 1e3, 1e9, 1e-4, 1e-10))
+    model.add_joint(Joint("clamp", beam.start_point))
+    force = 1e-3 * 1e9 * 1e-4  # F L^2 / EI = 1000
+    model.add_load(Load("follower", beam.end_point, (force, 0.0)))
+    system = System(model)
+    solution = solve_static(system, load_steps=1)
+    assert solution.ok, solution.message
+    assert np.all(solution.negative_eigenvalues == 0)
+    _, storage = system.residual(solution.qbar[-1], 0.0, jacobian=True)
+    stiffness = system.layout.to_sparse(storage)
+    stretch = 1 + force / (1e9 * 1e-4)  # |r'| under the pull
+    skew = abs(stiffness - stiffness.T).max()  # the follower's load stiffness F / |r'|
+    assert skew == pytest.approx(force / stretch, rel=1e-5)  # 1.5e-6: Green-Lagrange stretch
+    assert negative_count(stiffness) >= 1  # the symmetric part would call it unstable
+    assert negative_eigenvalues(stiffness, system.mass) == 0

@@ -6,7 +6,8 @@ Bunch-Kaufman LDL^T (LAPACK sytrf) for small systems, and for large ones the spa
 SuperLU in symmetric mode without pivoting, whose U = D L^T. Tiny eigenvalues of rigid-body
 modes are round-off: only eigenvalues of (K, M) below -ROUND_OFF * scale count as negative,
 with scale = max K_ii / M_ii (about the largest eigenvalue), so the count is that of K + tau M,
-tau = ROUND_OFF * scale.
+tau = ROUND_OFF * scale. A non-symmetric tangent (follower loads) has no inertia to read: its
+eigenvalues with a negative real part are counted instead.
 """
 
 from __future__ import annotations
@@ -80,9 +81,34 @@ def negative_count(matrix: sps.spmatrix | np.ndarray) -> int:
     return _dense_negatives(symmetric.toarray())
 
 
+#: A tangent whose antisymmetric part exceeds this fraction of its largest entry comes from
+#: non-conservative loads (follower forces): its symmetric part says nothing about stability.
+ASYMMETRY = 1e-10
+NONSYMMETRIC_EIGENVALUES = 16  # eigenvalues nearest zero examined on large non-symmetric systems
+
+
+def _nonsymmetric_negatives(stiffness: sps.csc_matrix, mass: sps.csc_matrix, tau: float) -> int:
+    """Eigenvalues of the non-symmetric K phi = lambda M phi with real part below -tau (static
+    divergence; flutter, a complex pair, is a dynamic instability this does not count): all of
+    them densely, or the NONSYMMETRIC_EIGENVALUES nearest zero on large systems."""
+    n = stiffness.shape[0]
+    if n <= DENSE_LIMIT:
+        values = scipy.linalg.eigvals(stiffness.toarray(), mass.toarray(), check_finite=False)
+    else:
+        k = min(NONSYMMETRIC_EIGENVALUES, n - 2)
+        values = spla.eigs(stiffness, k, mass, sigma=-tau, return_eigenvectors=False)
+    return int(np.count_nonzero(np.isfinite(values) & (values.real < -tau)))
+
+
 def negative_eigenvalues(
     stiffness: sps.spmatrix, mass: sps.spmatrix, tolerance: float = ROUND_OFF
 ) -> int:
-    """Eigenvalues of K phi = omega^2 M phi below -tolerance * scale: the unstable directions."""
+    """Eigenvalues of K phi = omega^2 M phi below -tolerance * scale: the unstable directions
+    (of a non-symmetric K, from follower loads: the eigenvalues with negative real part)."""
+    stiffness, mass = sps.csc_matrix(stiffness), sps.csc_matrix(mass)
     tau = tolerance * stiffness_scale(stiffness, mass)
-    return negative_count(sps.csc_matrix(stiffness) + tau * sps.csc_matrix(mass))
+    largest = float(np.max(np.abs(stiffness.data), initial=0.0))
+    skew = abs(stiffness - stiffness.T)
+    if skew.nnz and float(skew.max()) > ASYMMETRY * largest:
+        return _nonsymmetric_negatives(stiffness, mass, tau)
+    return negative_count(stiffness + tau * mass)
