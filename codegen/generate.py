@@ -100,14 +100,19 @@ def generate_standard(out: Path) -> list[Path]:
 
 def generate_variant(variant: ModelVariant, out: Path) -> list[Path]:
     """One variant's files (NumPy, C and its C stepper) and its damping module's, e.g. into the
-    on-demand kernel cache."""
-    return write(emit([registry.variant_module(variant), registry.damping_module(variant)]), out)
+    on-demand kernel cache (a curved variant has none: damping takes straight references)."""
+    modules = [registry.variant_module(variant)]
+    if not variant.curved:
+        modules.append(registry.damping_module(variant))
+    return write(emit(modules), out)
 
 
-def generate_variant_files(axial: str, bending: str, quadrature: str, out: Path) -> list[Path]:
+def generate_variant_files(
+    axial: str, bending: str, quadrature: str, out: Path, reference: str = "straight"
+) -> list[Path]:
     """The stable entry point of on-demand generation: one variant by its option names (as in
     the manifest), written into out; ValueError for an unknown option."""
-    return generate_variant(ModelVariant(axial, bending, quadrature), Path(out))
+    return generate_variant(ModelVariant(axial, bending, quadrature, reference), Path(out))
 
 
 FORMULATION_RECORD = "formulation.json"

@@ -217,14 +217,17 @@ def _report(scene: Scene, result: Result, seconds: float, folder: Path, files: l
     from .output import VTK_FOLDER
 
     steps = result.stats.steps
-    what = {"dynamic": f"{steps} steps", "static": f"{steps} load steps"}.get(
-        scene.analysis, f"{len(result.extra.get('frequencies_hz', []))} modes"
-    )
+    what = {
+        "dynamic": f"{steps} steps",
+        "static": f"{steps} load steps",
+        "buckling": f"{len(result.extra.get('buckling_factors', []))} buckling factors",
+    }.get(scene.analysis, f"{len(result.extra.get('frequencies_hz', []))} modes")
+    note = f" ({result.message})" if result.message else ""
     series = [f for f in files if f.startswith(f"{VTK_FOLDER}/")]
     where = f"{len(files) - len(series)} files in {folder}"
     if series:
         where += f", the ParaView series in {folder / VTK_FOLDER / 'result.pvd'}"
-    return f"ancf: {scene.analysis} ({result.method}) ok: {what} in {seconds:.3g} s; {where}"
+    return f"ancf: {scene.analysis} ({result.method}) ok: {what}{note} in {seconds:.3g} s; {where}"
 
 
 # ---------------------------------------------------------------------------- check

@@ -22,6 +22,7 @@ from .figures import (
     draw_model,
     field_label,
     instants,
+    mode_caption,
     new_figure,
     title,
 )
@@ -52,16 +53,15 @@ def frames_of(
     """The frames of a result: even instants, or one period of a mode for modal runs."""
     system = result.system
     field = field_name(color_by) if color_by else None
-    if result.analysis == "modes":
+    if result.analysis in ("modes", "buckling"):
         vectors = mode_vectors(result)
         if not len(vectors):
-            raise ValueError("this modal result holds no mode shapes")
+            raise ValueError(f"this {result.analysis} result holds no mode shapes")
         vector = vectors[mode - 1]
         phases = np.linspace(0, 2 * np.pi, min(frames, MODE_PHASES), endpoint=False)
         q = result.q[0] + mode_amplitude(result, vector) * np.sin(phases)[:, None] * vector
         drawn = Magnified(system, q, 1.0)
-        frequency = np.ravel(result.extra.get("frequencies_hz", [np.nan]))[mode - 1]
-        caption = f"mode {mode}: {frequency:.4g} Hz"
+        caption = mode_caption(result, mode - 1)
         lines = drawn.lines()
         return Frames(drawn, lines, None, [caption] * len(phases), "one period")
     index = instants(result, frames)

@@ -33,10 +33,19 @@ def _straight(beam: Beam, count: int) -> np.ndarray:
     return np.zeros(count)
 
 
+def _reference(beam: Beam, count: int) -> np.ndarray:
+    """The stress-free coordinates e0 = [r, r'] at both ends of each of the beam's elements."""
+    nodes = beam.reference_nodes()
+    return np.c_[nodes[:-1], nodes[1:]]
+
+
 #: Extra inputs that come from the geometry of the elements, not from beam parameters:
-#: name -> (beam, number of its elements) -> values. The beams here are straight.
+#: name -> (beam, number of its elements) -> values, one row per element.
 GEOMETRIC_INPUTS: dict[str, Callable[[Beam, int], np.ndarray]] = {
-    "reference_curvature": _straight,  # 1/m, of the stress-free reference shape
+    # 1/m, of the stress-free reference shape: user formulations run on straight beams only
+    # (Model.validate), the curved ones take "reference"
+    "reference_curvature": _straight,
+    "reference": _reference,  # the curved-reference variants' e0 of each element
 }
 
 
@@ -105,11 +114,22 @@ def kernel_inputs(
     """The per-element inputs of `kernel` (after its state inputs) for a group's elements.
 
     rows: indices into the group's elements (default: all of them, in order); repeat: the
-    selection repeated that many times, sample-major, for many states in one call.
+    selection repeated that many times, sample-major, for many states in one call. The inputs
+    of all the elements are built once per group and kernel (``group.call_inputs``); the
+    callers only read them.
     """
+    if rows is None and repeat == 1:  # every force call: built once per group and kernel
+        cached = group.call_inputs.get(kernel.name)
+        if cached is None:
+            cached = group.call_inputs[kernel.name] = _inputs(system, group, kernel, None)
+        return cached
     select = np.arange(len(group.elements)) if rows is None else np.asarray(rows, dtype=np.intp)
     if repeat != 1:
         select = np.tile(select, repeat)
+    return _inputs(system, group, kernel, select)
+
+
+def _inputs(system: Any, group: Any, kernel: Any, select: np.ndarray | None) -> list[np.ndarray]:
     arrays = []
     for name in input_names(kernel):
         if name in STANDARD_INPUTS:
@@ -118,5 +138,5 @@ def kernel_inputs(
             values = group.inputs[name]
         else:
             raise KeyError(f"{kernel.name} of {group.module.name} needs the input {name!r}")
-        arrays.append(np.ascontiguousarray(values[select]))
+        arrays.append(np.ascontiguousarray(values if select is None else values[select]))
     return arrays

@@ -149,11 +149,20 @@ def nodal_on_arc(fields: Fields, name: str, beam_index: int, arc: np.ndarray) ->
     return values[:, k] * (1.0 - weight) + values[:, k + 1] * weight
 
 
+def mode_keys(result: ResultData) -> tuple[str, str]:
+    """(shapes, values) keys of a result's modes: natural modes, or buckling modes."""
+    if result.analysis == "buckling":
+        return "buckling_modes", "buckling_factors"
+    return "mode_shapes", "frequencies_hz"
+
+
 def mode_vectors(result: ResultData) -> np.ndarray:
-    """Mode shapes as full-coordinate rows (modes, n_full), whatever layout the solver used."""
+    """Mode shapes (natural or buckling) as full-coordinate rows (modes, n_full), whatever
+    layout the solver used."""
     system = result.system
-    shapes = np.asarray(result.extra.get("mode_shapes", np.zeros((0, system.n_full))), float)
-    count = len(np.ravel(result.extra.get("frequencies_hz", [])))
+    shapes_key, values_key = mode_keys(result)
+    shapes = np.asarray(result.extra.get(shapes_key, np.zeros((0, system.n_full))), float)
+    count = len(np.ravel(result.extra.get(values_key, [])))
     if shapes.ndim != 2:
         return np.zeros((0, system.n_full))
     if shapes.shape[0] != count and shapes.shape[1] == count:

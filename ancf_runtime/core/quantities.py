@@ -65,6 +65,23 @@ NAMES: dict[str, Quantity] = {
     "axial_fraction": Quantity(
         "share of each mode's kinetic energy along the beam", "-", ("mode",)
     ),
+    "omega_squared": Quantity(
+        "squared circular frequencies, sign kept (negative: unstable)", "rad^2/s^2", ("mode",)
+    ),
+    "negative_eigenvalues": Quantity(
+        "negative eigenvalues of the tangent stiffness (0: stable)", "-", (SAMPLE,)
+    ),
+    "path_length": Quantity(
+        "arc-length continuation: the scaled path length from the start", "-", (SAMPLE,)
+    ),
+    "buckling_factors": Quantity(
+        "critical load factors of linear buckling (the loads times it buckle)", "-", ("mode",)
+    ),
+    "buckling_modes": Quantity(
+        "buckling mode shapes in the full coordinates, largest entry 1",
+        "-",
+        ("mode", "coordinate"),
+    ),
     "modal_state": Quantity(
         "floating frame: [angle, modal amplitudes]", "rad, m", (SAMPLE, "state")
     ),

@@ -1,7 +1,8 @@
 """A Model (and probes) as JSON-able data and back, so that a stored result can rebuild its System.
 
-Every dataclass of :mod:`.model` and :mod:`.probes` is written as a dict of its fields plus ``"class"``; the
-reader rebuilds it by that name. The fields are read from the dataclasses themselves, so a
+Every dataclass of :mod:`.model`, :mod:`.probes` and :mod:`.reference_shape` is written as a dict
+of its constructor's fields plus ``"class"`` (derived fields, such as a beam's resolved arc, are
+computed again); the reader rebuilds it by that name. The fields are read from the dataclasses themselves, so a
 field or a class added to the model later is stored and read without a change here.
 """
 
@@ -14,6 +15,7 @@ import numpy as np
 
 from . import model as model_module
 from . import probes as probes_module
+from . import reference_shape as shape_module
 
 CLASS_KEY = "class"
 
@@ -21,7 +23,9 @@ CLASS_KEY = "class"
 def to_data(value: Any) -> Any:
     """JSON-able data of a model object (dataclasses, tuples, lists, numbers, strings)."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        data = {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        data = {
+            f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value) if f.init
+        }
         return {CLASS_KEY: type(value).__name__, **data}
     if isinstance(value, (list, tuple)):
         return [to_data(v) for v in value]
@@ -39,10 +43,13 @@ def from_data(data: Any) -> Any:
     if not isinstance(data, dict) or CLASS_KEY not in data:
         return data
     name = data[CLASS_KEY]
-    cls = getattr(model_module, name, None) or getattr(probes_module, name, None)
+    cls = next(
+        (getattr(m, name) for m in (model_module, probes_module, shape_module) if hasattr(m, name)),
+        None,
+    )
     if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
         raise ValueError(f"stored model data names an unknown class {name!r}")
-    known = {f.name for f in dataclasses.fields(cls)}
+    known = {f.name for f in dataclasses.fields(cls) if f.init}
     values = {k: from_data(v) for k, v in data.items() if k in known}
     return cls(**values)
 

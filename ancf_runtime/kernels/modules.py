@@ -208,10 +208,12 @@ def load_variant(
     bending: str = "exact",
     quadrature: str = "full",
     backend: str = "auto",
+    reference: str = "straight",
 ) -> KernelModule:
-    """Elastic kernels of one formulation, shipped or generated on demand."""
-    name = variant_module_name(axial, bending, quadrature)
+    """Elastic kernels of one formulation (straight or curved reference), shipped or generated
+    on demand."""
+    name = variant_module_name(axial, bending, quadrature, reference)
     folder = generated_dir()
     if name not in manifest()["modules"]:
-        folder = generate_on_demand(name, axial, bending, quadrature)
+        folder = generate_on_demand(name, axial, bending, quadrature, reference=reference)
     return load_folder(name, folder, backend)

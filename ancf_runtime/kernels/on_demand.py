@@ -56,10 +56,16 @@ def import_generator() -> ModuleType:
 
 
 def generate_on_demand(
-    module_name: str, axial: str, bending: str, quadrature: str, wanted: str | None = None
+    module_name: str,
+    axial: str,
+    bending: str,
+    quadrature: str,
+    wanted: str | None = None,
+    reference: str = "straight",
 ) -> Path:
     """Generate a non-standard variant (and its damping module) into the cache (needs SymPy);
-    returns its folder. wanted: the module that must be there (default: the variant's)."""
+    returns its folder. wanted: the module that must be there (default: the variant's);
+    reference: "curved" for a curved-reference variant."""
     folder = on_demand_dir(module_name)
     needed = (f"{wanted or module_name}.py", f"{wanted or module_name}.c")
     problem = folder_problem(folder, needed)
@@ -87,7 +93,12 @@ def generate_on_demand(
         folder.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(dir=folder.parent))
     try:
-        generator.generate.generate_variant_files(axial, bending, quadrature, staging)
+        if reference == "straight":  # the entry point every generator version has
+            generator.generate.generate_variant_files(axial, bending, quadrature, staging)
+        else:
+            generator.generate.generate_variant_files(
+                axial, bending, quadrature, staging, reference=reference
+            )
         if problem != "missing":  # damaged, or an older folder without every file
             discard(folder)
         install_folder(staging, folder)

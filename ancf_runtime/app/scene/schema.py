@@ -108,15 +108,17 @@ KEYS: dict[str, tuple[str, ...]] = {
         "stiffening",
         "parameters",
         "damping",
+        "arc",
     ),
     "beams.damping": ("axial", "bending"),
+    "beams.arc": ("radius", "through"),
     "joints": ("type", "at", "between", "rotation", "name", "direction"),
     "joints.rotation": ("angular_velocity", "ramp_time", *PROFILE_TABLE_KEYS),
     "loads": ("type", "at", "value", "ramp_time", "time", "beam", "frame"),
     "profile": PROFILE_TABLE_KEYS,
     "masses": ("name", "at", "mass", "inertia", "offset"),
     "motors": ("name", "at", "between", "torque", "angle", "stiffness", "damping"),
-    "initial": ("angular_velocity",),
+    "initial": ("angular_velocity", "from", "at", "static", "release"),
     "solver": SOLVER_KEYS,
     "output": (
         "every",
@@ -183,9 +185,9 @@ def _integer(minimum: int, maximum: int | None = None) -> dict:
 TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, REQUIRED])
     "": {
         "title": ({"type": "string"}, "written to summary.json and the plot titles"),
-        "analysis": (_enum(ANALYSES), "dynamic (time integration), static or modes"),
+        "analysis": (_enum(ANALYSES), "dynamic (time integration), static, modes or buckling"),
         "model": (TABLE, "element formulation and gravity"),
-        "beams": (TABLES, "straight, stress-free beams (at least one)", REQUIRED),
+        "beams": (TABLES, "stress-free beams, straight or arcs (at least one)", REQUIRED),
         "joints": (TABLES, "supports and connections"),
         "loads": (TABLES, "point, follower and distributed forces and moments"),
         "initial": (TABLE, "initial state"),
@@ -223,6 +225,17 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
             "with [model] formulation: the formulation's parameters, in its units",
         ),
         "damping": (TABLE, "Kelvin-Voigt material damping"),
+        "arc": (TABLE, "a circular stress-free reference shape from start to end"),
+    },
+    "beams.arc": {
+        "radius": (
+            {"type": "number", "not": {"const": 0}},
+            "m, signed: > 0 turns left (counter-clockwise) from start to end, at most a half circle",
+        ),
+        "through": (
+            PAIR,
+            "[x, y] in m: a point the arc passes through (any arc short of a circle)",
+        ),
     },
     "beams.damping": {
         "axial": (NOT_NEGATIVE, "retardation time tau_a of the axial strain in s"),
@@ -289,7 +302,22 @@ TYPES: dict[str, dict[str, tuple]] = {  # table -> key -> (type, description[, R
         "stiffness": (POSITIVE, "servo: N m/rad"),
         "damping": (NOT_NEGATIVE, "servo: N m s/rad; default 0"),
     },
-    "initial": {"angular_velocity": ({"type": "number"}, "rad/s about the first pin or clamp")},
+    "initial": {
+        "angular_velocity": ({"type": "number"}, "rad/s about the first pin or clamp"),
+        "from": (
+            {"type": "string"},
+            "dynamic: restart from a stored result.npz (relative to the scene), at its sample `at`",
+        ),
+        "at": ({"type": "number"}, "s: the stored time to start from (default: its last sample)"),
+        "static": (
+            {"type": "boolean"},
+            "dynamic: start from the static equilibrium under the loads and gravity",
+        ),
+        "release": (
+            {"type": "boolean"},
+            "with static: release the loads at t = 0 (default true: a pluck); gravity stays",
+        ),
+    },
     "output": {
         "every": (_integer(1), "store every n-th time step"),
         "plots": ({"type": "boolean"}, "write the PNG plots"),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ...core.initial_state import InitialState
 from ...core.probes import Probe, checked_probes
 from ...core.results import Result, warn_if_failed
 from ...core.system import System
@@ -23,13 +24,15 @@ def run_dynamic(
     options: DynamicOptions,
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
+    start: InitialState | None = None,
 ) -> Result:
-    """Integrate from the initial state to options.end_time; a failure returns a failed Result
-    and warns (RunFailedWarning). A run whose stored samples would exceed
-    options.max_stored_mb is refused before it starts (OptionError naming every)."""
+    """Integrate from the initial state (the reference, or `start`: full coordinates, rates
+    and the start time) to options.end_time; a failure returns a failed Result and warns
+    (RunFailedWarning). A run whose stored samples would exceed options.max_stored_mb is
+    refused before it starts (OptionError naming every)."""
     probes = checked_probes(probes)
     check_budget(system_budget(system, options, probes), options)
-    result = _integrate(system, options, probes, progress)
+    result = _integrate(system, options, probes, progress, start)
     warn_if_failed(result)
     return result
 
@@ -39,6 +42,7 @@ def _integrate(
     options: DynamicOptions,
     probes: tuple[Probe, ...],
     progress: Callable[[float, float, int], None] | None,
+    start: InitialState | None,
 ) -> Result:
     engine_extra = {"engine": "python"}
     if options.engine != "python":
@@ -46,8 +50,8 @@ def _integrate(
 
         fallback = cengine.unsupported_reason(system, options)
         if not fallback:
-            return cengine.run_dynamic_c(system, options, probes, progress)
+            return cengine.run_dynamic_c(system, options, probes, progress, start)
         if options.engine == "c":
             raise ValueError(f"engine 'c' cannot run this model: {fallback}")
         engine_extra["engine_fallback"] = fallback
-    return run_python(system, options, probes, progress, engine_extra)
+    return run_python(system, options, probes, progress, engine_extra, start)
