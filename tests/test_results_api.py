@@ -120,19 +120,19 @@ def test_repr_is_short_and_says_what_the_result_holds(written, failed) -> None:
 
 
 def test_new_arrays_appear_without_code_changes(written) -> None:
-    """An array a future feature adds (here energy_dissipated and buckling_factors) shows up
+    """An array a future feature adds (here energy_dissipated and whirl_speeds) shows up
     with its unit in repr, arrays and the quantities, and round-trips through the files."""
     result, _ = written
     extra = type(result)(**{**result.__dict__, "stored_fields": None})
     extra.energy = {**result.energy, "dissipated": np.linspace(0, 1, len(result.time))}
-    extra.extra = {**result.extra, "buckling_factors": np.array([2.5, 7.1])}
-    assert "dissipated" in repr(extra) and "buckling_factors (2,)" in repr(extra)
+    extra.extra = {**result.extra, "whirl_speeds": np.array([2.5, 7.1])}
+    assert "dissipated" in repr(extra) and "whirl_speeds (2,)" in repr(extra)
     quantities = extra.quantities()
     assert quantities["energy_dissipated"].unit == "J"
-    assert quantities["buckling_factors"].dims == ("buckling_factors_0",)
+    assert quantities["whirl_speeds"].dims == ("whirl_speeds_0",)
     back = type(result).from_arrays(extra.arrays(), extra.metadata())
     np.testing.assert_array_equal(back.energy["dissipated"], extra.energy["dissipated"])
-    np.testing.assert_array_equal(back.extra["buckling_factors"], [2.5, 7.1])
+    np.testing.assert_array_equal(back.extra["whirl_speeds"], [2.5, 7.1])
 
 
 def test_unknown_arrays_get_generic_dimensions() -> None:

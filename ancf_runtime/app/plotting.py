@@ -3,7 +3,8 @@
 
 dynamic: trajectory.png (x-y path of each position probe), probes.png, energy.png and
 shapes.png (the deformed shape at a few instants); static: load_displacement.png, energy.png
-and shapes.png; modes: modes.png (the reference and each scaled mode shape). --animate adds
+and shapes.png; modes: modes.png (the state the modes are about and each scaled mode shape);
+buckling: buckling.png (the buckling modes with their load factors). --animate adds
 animation.gif. [output] scale magnifies the deformation of shapes.png and the GIF, color_by
 colours shapes.png by a field. Without matplotlib (or pillow, for the GIF)
 PlottingUnavailable says how to install it; the command line then warns and skips the pictures.
@@ -39,6 +40,8 @@ def _figures(scene: Scene, result: Result) -> list[tuple[str, Any]]:
     name = scene.title
     if result.analysis == "modes":
         return [("modes.png", figures.modes_figure(result, name))]
+    if result.analysis == "buckling":
+        return [("buckling.png", figures.modes_figure(result, name))]
     out = []
     if result.analysis == "dynamic":
         out += [

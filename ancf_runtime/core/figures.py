@@ -17,6 +17,7 @@ from .geometry import (
     MODE_DRAWING_SPAN,
     Magnified,
     mode_amplitude,
+    mode_keys,
     mode_vectors,
     nodal_on_arc,
     refined_arc,
@@ -119,20 +120,40 @@ def trajectory_figure(result: ResultData, name: str | None = None) -> Any | None
     return figure
 
 
+def _largest_displacement(result: ResultData) -> np.ndarray:
+    """max over the nodes of |r - r(first sample)| (m): the path's abscissa without probes."""
+    nodes = result.q.reshape(len(result.q), -1, 4)[:, :, :2]
+    return np.linalg.norm(nodes - nodes[:1], axis=2).max(axis=1)
+
+
 def load_displacement_figure(result: ResultData, name: str | None = None) -> Any | None:
-    """Static runs: the load factor against every probe (positions as displacements)."""
-    specs = [p for p in result.probe_specs if p.name in result.probes]
-    if not specs:
+    """Static runs: the load factor against every probe (positions as displacements), or
+    against the largest nodal displacement without probes; unstable samples (a negative
+    eigenvalue of the tangent stiffness) are marked with red crosses."""
+    if not len(result.time):
         return None
-    figure = new_figure(figsize=(3.4 * len(specs) + 0.6, 4.2), layout="constrained")
-    grid = figure.subplots(1, len(specs), sharey=True, squeeze=False)[0]
-    for axes, probe in zip(grid, specs, strict=True):
+    specs = [p for p in result.probe_specs if p.name in result.probes]
+    panels = max(len(specs), 1)
+    figure = new_figure(figsize=(3.4 * panels + 0.6, 4.2), layout="constrained")
+    grid = figure.subplots(1, panels, sharey=True, squeeze=False)[0]
+    negative = np.ravel(result.extra.get("negative_eigenvalues", []))
+    unstable = negative > 0 if len(negative) == len(result.time) else np.zeros(0, bool)
+
+    def draw(axes: Any, x: np.ndarray, label: str) -> None:
+        axes.plot(x, result.time, marker=".", label=label)
+        if unstable.any():
+            axes.plot(x[unstable], result.time[unstable], "rx", ms=5)
+
+    if not specs:
+        draw(grid[0], _largest_displacement(result), "max |u|")
+        grid[0].set_xlabel("largest nodal displacement [m]")
+        grid[0].grid(alpha=0.3)
+    for axes, probe in zip(grid, specs, strict=False):
         values = result.probes[probe.name]
         moved = probe.type == "position"
         for c, component in enumerate(probe.components):
             shift = values[0, c] if moved else 0.0
-            label = ("d" if moved else "") + component
-            axes.plot(values[:, c] - shift, result.time, marker=".", label=label)
+            draw(axes, values[:, c] - shift, ("d" if moved else "") + component)
         what = "displacement" if moved else probe.type.replace("_", " ")
         axes.set_xlabel(f"{probe.name} {what} [{probe.unit}]")
         unit = " m" if probe.at is not None else ""
@@ -140,7 +161,8 @@ def load_displacement_figure(result: ResultData, name: str | None = None) -> Any
         axes.legend(fontsize="small")
         axes.grid(alpha=0.3)
     grid[0].set_ylabel("load factor [-]")
-    figure.suptitle(title(result, "Load-displacement", name), fontsize="medium")
+    note = " (x: unstable)" if unstable.any() else ""
+    figure.suptitle(title(result, "Load-displacement" + note, name), fontsize="medium")
     return figure
 
 
@@ -300,10 +322,20 @@ def _colour_by(figure: Any, axes: Any, collections: list, values: list, field: s
 
 
 # ---------------------------------------------------------------------------- modes
+def mode_caption(result: ResultData, k: int) -> str:
+    """ "mode 2: 3.1 Hz", "mode 1: -0.8 Hz (unstable)" or "mode 1: load factor 1.0002"."""
+    values = np.ravel(result.extra.get(mode_keys(result)[1], []))
+    if k >= len(values):
+        return f"mode {k + 1}"
+    if result.analysis == "buckling":
+        return f"mode {k + 1}: load factor {values[k]:.5g}"
+    return f"mode {k + 1}: {values[k]:.4g} Hz" + (" (unstable)" if values[k] < 0 else "")
+
+
 def modes_figure(result: ResultData, name: str | None = None) -> Any | None:
-    """Modal runs: the reference (grey) and each mode shape, labelled with its frequency."""
+    """Modal and buckling runs: the state they are about (grey) and each mode shape, labelled
+    with its frequency (negative: unstable) or its critical load factor."""
     vectors = mode_vectors(result)
-    frequencies = np.ravel(result.extra.get("frequencies_hz", []))
     if not len(vectors):
         return None
     count = len(vectors)
@@ -322,15 +354,18 @@ def modes_figure(result: ResultData, name: str | None = None) -> Any | None:
             axes.plot(*base[0].T, color="0.65", lw=1.5)
             axes.plot(*line[0].T, color="C0", lw=1.8)
         draw_model(axes, result, drawn, 0, names=False)
-        frequency = f": {frequencies[k]:.4g} Hz" if k < len(frequencies) else ""
-        axes.set_title(f"mode {k + 1}{frequency}", fontsize="medium")
+        axes.set_title(mode_caption(result, k), fontsize="medium")
         axes.set(xlabel="x [m]", ylabel="y [m]")
         axes.set_aspect("equal", adjustable="datalim")
         axes.grid(alpha=0.3)
+    buckling = result.analysis == "buckling"
+    about = result.extra.get("about", "reference")
+    base = "the static state" if about == "static" else "reference"
+    normalized = "unit largest coordinate" if buckling else "mass-normalized (φᵀMφ = 1)"
     figure.suptitle(
-        title(result, "Mode shapes", name)
-        + f"\nmass-normalized (φᵀMφ = 1), each drawn with its largest displacement at "
-        f"{100 * MODE_DRAWING_SPAN:.0f} % of the span; grey: reference",
+        title(result, "Buckling modes" if buckling else "Mode shapes", name)
+        + f"\n{normalized}, each drawn with its largest displacement at "
+        f"{100 * MODE_DRAWING_SPAN:.0f} % of the span; grey: {base}",
         fontsize="medium",
     )
     return figure

@@ -42,22 +42,32 @@ class Location:
 
 @dataclass
 class _Group:
-    """Elements that share a formulation, hence a kernel module."""
+    """Elements that share a formulation and a kind of reference shape, hence a kernel module.
+
+    inputs: the per-element inputs that the module's kernels take after the standard ones, by
+    name, one row per element of the group (e.g. "reference": the stress-free coordinates of
+    curved elements); the kernels are called with them in their signature's order.
+    """
 
     formulation: Formulation
     elements: np.ndarray
     module: kernels.KernelModule
     #: Extra per-element kernel inputs by name, one row per element of the group
-    #: (core/element_inputs.py): a user formulation's parameters, for instance.
+    #: (core/element_inputs.py): a user formulation's parameters, a curved element's reference.
     inputs: dict[str, np.ndarray] = field(default_factory=dict)
+    #: kernel name -> its per-element inputs for all the group's elements, built on first use
+    #: (element_inputs.kernel_inputs): the hot path of every force call looks them up once.
+    call_inputs: dict[str, list[np.ndarray]] = field(default_factory=dict, repr=False)
 
 
-def _elastic_module(formulation: Formulation, backend: str) -> kernels.KernelModule:
-    """The elastic kernels of a formulation: a user formulation's file, or a variant."""
+def _elastic_module(formulation: Formulation, curved: bool, backend: str) -> kernels.KernelModule:
+    """The elastic kernels of a formulation: a user formulation's file, or a variant (its
+    curved-reference kernels for the elements of curved beams)."""
     f = formulation
     if f.file is not None:
         return kernels.load_formulation(f.file, f.quadrature, backend)
-    return kernels.load_variant(f.axial, f.bending, f.quadrature, backend)
+    reference = "curved" if curved else "straight"
+    return kernels.load_variant(f.axial, f.bending, f.quadrature, backend, reference)
 
 
 class System:
@@ -93,9 +103,7 @@ class System:
                 lengths.append(le)
                 props.append((beam.density, beam.youngs_modulus, beam.area, beam.second_moment))
                 beam_of.append(b)
-            for j in range(beam.elements + 1):
-                r = np.asarray(beam.start) + j * le * beam.direction
-                reference.extend([*r, *beam.direction])
+            reference.extend(beam.reference_nodes().ravel())
             n += 4 * (beam.elements + 1)
         self.n_full = n
         self.beam_offsets = offsets
@@ -111,12 +119,14 @@ class System:
         self.q_reference = np.array(reference)
 
     def _load_groups(self, backend: str) -> None:
-        by_formulation: dict[Formulation, list[int]] = {}
+        by_formulation: dict[tuple[Formulation, bool], list[int]] = {}
         for k, b in enumerate(self.element_beam):
-            by_formulation.setdefault(self.model.formulation_of(self.model.beams[b]), []).append(k)
+            beam = self.model.beams[b]
+            key = (self.model.formulation_of(beam), beam.curved)
+            by_formulation.setdefault(key, []).append(k)
         self.groups = [
-            _Group(f, np.array(ks, dtype=np.intp), _elastic_module(f, backend))
-            for f, ks in by_formulation.items()
+            _Group(f, np.array(ks, dtype=np.intp), _elastic_module(f, curved, backend))
+            for (f, curved), ks in by_formulation.items()
         ]
         for group in self.groups:  # the beams' elements are consecutive, in beam order
             beams, counts = np.unique(self.element_beam[group.elements], return_counts=True)

@@ -29,6 +29,7 @@ from .machines import section_machines
 from .paper import section_paper, section_paper_energy
 from .rotation import section_spin_up, section_whirling
 from .section import Context, Section
+from .structures import section_curved, section_paths, section_stability
 from .time_steps import section_rigid_limit, section_time_order
 
 SECTIONS: dict[str, Callable[[Context], Section]] = {
@@ -45,6 +46,9 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
     "whirl": section_whirling,
     "failure": section_failure,
     "machines": section_machines,
+    "stability": section_stability,
+    "paths": section_paths,
+    "curved": section_curved,
     "findings": section_findings,
 }
 # Longest first, so that the workers finish together.
@@ -52,6 +56,7 @@ COST_ORDER = (
     "hard",
     "energy",
     "machines",
+    "paths",
     "spin",
     "order",
     "paper",
@@ -63,12 +68,15 @@ COST_ORDER = (
     "rollup",
     "locking",
     "modes",
+    "stability",
+    "curved",
 )
 PART_TITLES = {
     "paper": "## 1. The paper reproduced",
     "elastica": "## 2. Convergence against references no one here computed",
     "hard": "## 3. Hard cases: numerical stability",
     "machines": "## 5. Machines against closed forms",
+    "stability": "## 6. Structures: stability, buckling, path following, curved beams",
     "findings": "## Findings about the runtime",
 }
 

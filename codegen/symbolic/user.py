@@ -161,6 +161,11 @@ class FormulationVariant:
         return f"user:{self.file_name}"
 
     @property
+    def curved(self) -> bool:
+        """User formulations measure from a straight reference (no curved variant)."""
+        return False
+
+    @property
     def module_name(self) -> str:
         """e.g. ``elastic_user_hardening_1a2b3c4d_full``: unique per content and quadrature."""
         stem = self.file_name.rsplit(".", 1)[0].lower()

@@ -14,7 +14,7 @@ import hashlib
 import json
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,10 +25,11 @@ from ...kernels import read_source
 from ...solvers.settings import OPTIONS_OF_ANALYSIS, AnalysisOptions, DynamicOptions
 from .build import read_floating_frame, read_model, read_probe
 from .errors import SceneError
+from .initial import InitialSettings, read_initial
 from .machines import check_static
 from .overrides import apply_override
 from .schema import ANALYSES, BACKENDS, COLOR_BY, scene_fields
-from .tables import Table
+from .tables import Table, read_setting
 
 if TYPE_CHECKING:  # the runtime's heavier modules load only when a system is built
     from ...core.system import System
@@ -69,31 +70,13 @@ class Scene:
     sha256: str = ""
     #: (beam, modes, stiffening) when the beam uses the floating-frame model instead of ANCF.
     floating_frame: tuple[str, int, bool] | None = None
+    #: how a dynamic run starts when not from the reference: [initial] from / static
+    initial: InitialSettings | None = None
 
     @property
     def dynamic(self) -> DynamicOptions | None:
         """The time-integration settings of a dynamic scene, else None."""
         return self.options if isinstance(self.options, DynamicOptions) else None
-
-
-def _setting(table: Table, f: Any) -> Any:
-    """One [solver] value, checked by the metadata of its settings field."""
-    meta = f.metadata
-    if "choices" in meta:
-        return table.choice(
-            f.name, meta["choices"], what=meta.get("what", f.name.replace("_", " "))
-        )
-    if meta.get("boolean"):
-        return table.boolean(f.name)
-    if meta.get("integer"):
-        return table.integer(f.name, minimum=meta.get("minimum", 1), maximum=meta.get("maximum"))
-    return table.number(
-        f.name,
-        positive=meta.get("positive", False),
-        minimum=meta.get("minimum"),
-        maximum=meta.get("maximum"),
-        unit=meta.get("unit", ""),
-    )
 
 
 def _options(root: Table, analysis: str, every: int) -> AnalysisOptions:
@@ -104,12 +87,18 @@ def _options(root: Table, analysis: str, every: int) -> AnalysisOptions:
     for cls in OPTIONS_OF_ANALYSIS.values():
         for f in scene_fields(cls):
             if f.name not in read and s.has(f.name):
-                read[f.name] = _setting(s, f)
+                read[f.name] = read_setting(s, f)
     cls = OPTIONS_OF_ANALYSIS[analysis]
     values = {f.name: read[f.name] for f in scene_fields(cls) if f.name in read}
     if analysis == "dynamic":
         values["every"] = every
     try:
+        for f in fields(cls):  # nested settings: the static solve of modes about a static state
+            nested = f.metadata.get("nested")
+            if nested is not None:
+                values[f.name] = nested(
+                    **{g.name: read[g.name] for g in scene_fields(nested) if g.name in read}
+                )
         return cls(**values)
     except OptionError as error:
         raise s.error(error.field, str(error)) from None
@@ -170,6 +159,7 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
     options = _options(root, analysis, output.every)
     backend = root.table("solver", "solver").choice("backend", BACKENDS, "auto", "backend")
     floating_frame = read_floating_frame(root, model, probes, analysis)
+    initial = read_initial(root, model, analysis, floating_frame is not None)
     canonical = json.dumps(
         data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, default=str
     )
@@ -187,6 +177,7 @@ def scene_from_data(data: dict[str, Any], file: str | Path = "<scene>") -> Scene
         data,
         hashlib.sha256(canonical.encode()).hexdigest(),
         floating_frame,
+        initial,
     )
 
 
@@ -281,7 +272,7 @@ def build_system(scene: Scene, backend: str | None = None) -> System:
     except ValueError as error:
         raise SceneError(scene.path, "model", str(error)) from None
     modes = getattr(scene.options, "modes", None)
-    if scene.analysis == "modes" and modes > system.n:
+    if scene.analysis in ("modes", "buckling") and modes > system.n:
         raise SceneError(
             scene.path,
             "solver.modes",

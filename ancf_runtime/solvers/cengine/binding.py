@@ -23,6 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ...core.element_inputs import extra_input_names
+from ...core.initial_state import InitialState
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats
 from ...core.system import System
@@ -75,7 +76,13 @@ class CStepper:
     (the floating frame's: :mod:`ancf_runtime.floating_frame.cstepper`).
     """
 
-    def __init__(self, system: System, options: DynamicOptions, plan: Plan) -> None:
+    def __init__(
+        self,
+        system: System,
+        options: DynamicOptions,
+        plan: Plan,
+        start: InitialState | None = None,
+    ) -> None:
         self.system, self.plan = system, plan
         library = plan.library
         packer = Packer(system, library.layout)
@@ -116,7 +123,7 @@ class CStepper:
             "gravity_x": system.model.gravity[0],
             "gravity_y": system.model.gravity[1],
         }
-        self.start(ancf_problem(system), options, library, config, arrays, params, after)
+        self.start(ancf_problem(system, start), options, library, config, arrays, params, after)
 
     def start(
         self,
@@ -137,10 +144,11 @@ class CStepper:
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
         q0, v0 = problem.initial_state()
-        self.q0, self.v0 = q0, v0
+        # a restart continues its clock (AncfProblem.start_time); other models start at 0
+        self.q0, self.v0, self.t0 = q0, v0, float(getattr(problem, "start_time", 0.0))
         params = {name: 0.0 for name in library.layout["params"]}
         params.update(
-            t0=0.0,
+            t0=self.t0,
             time_step=options.time_step,
             end_time=options.end_time,
             sample_interval=options.every * options.time_step,
@@ -183,9 +191,15 @@ class CStepper:
             def acceleration(q, t):
                 return problem.acceleration(q, v0, t, self.init_stats)
 
-            base = acceleration(q0, 0.0)
+            base = acceleration(q0, self.t0)
             self.guard.estimate(
-                acceleration, problem.mass, q0, 0.0, base, StabilityGuard.START_ITERATIONS, q_scale
+                acceleration,
+                problem.mass,
+                q0,
+                self.t0,
+                base,
+                StabilityGuard.START_ITERATIONS,
+                q_scale,
             )
             self.init_stats.factorizations = 0  # the C stepper factors (and counts) the mass
             mode, refresh = self.guard.mode, StabilityGuard.REFRESH
@@ -360,7 +374,7 @@ class CStepper:
         """The stored samples, initial state first, in reduced coordinates."""
         filled = int(self.filled[0])
         return Trajectory(
-            times=[0.0, *self._t[:filled]],
+            times=[self.t0, *self._t[:filled]],
             q=[self.q0, *self._q[:filled]],
             v=[self.v0, *self._v[:filled]],
             work=[0.0, *self._work[:filled]],
@@ -423,13 +437,15 @@ def run_dynamic_c(
     options: DynamicOptions,
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
+    start: InitialState | None = None,
 ) -> Result:
-    """run_dynamic on the C engine; raises ValueError if the system does not qualify."""
+    """run_dynamic on the C engine (from the reference, or from `start`); raises ValueError if
+    the system does not qualify."""
     start_wall = clock.perf_counter()
     chosen, reason = plan(system, options)
     if chosen is None:
         raise ValueError(f"engine 'c' cannot run this model: {reason}")
-    stepper = CStepper(system, options, chosen)
+    stepper = CStepper(system, options, chosen, start)
     trajectory, stats = run_chunks(stepper, options, progress, start_wall)
     return trajectory_result(
         system, options, trajectory, stats, probes, {"engine": "c", "engine_calls": stepper.calls}

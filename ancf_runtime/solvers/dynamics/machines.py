@@ -20,20 +20,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...core.initial_state import InitialState
 from ...core.system import System
 from .problem import AncfProblem
 
 
-def ancf_problem(system: System) -> AncfProblem:
-    """The DynamicProblem of an ANCF system: with machines when its model has them."""
-    return AncfProblem(system) if system.machines is None else MachineProblem(system)
+def ancf_problem(system: System, start: InitialState | None = None) -> AncfProblem:
+    """The DynamicProblem of an ANCF system (from `start`, or the reference): with machines
+    when its model has them."""
+    if system.machines is None:
+        return AncfProblem(system, start)
+    return MachineProblem(system, start)
 
 
 class MachineProblem(AncfProblem):
     """An AncfProblem with the dynamic forces of the system's machines."""
 
-    def __init__(self, system: System) -> None:
-        super().__init__(system)
+    def __init__(self, system: System, start: InitialState | None = None) -> None:
+        super().__init__(system, start)
         self.machines = system.machines
         model = system.model
         self._has_applied = bool(model.loads or model.motors)
