@@ -41,7 +41,7 @@ def written(tmp_path_factory) -> tuple[object, Path]:
 
 @pytest.fixture(scope="module")
 def failed() -> object:
-    with pytest.warns(RunFailedWarning, match="the dynamic run failed at t = "):
+    with pytest.warns(RunFailedWarning, match=r"the dynamic run failed \(kept to t = "):
         return run_scene(SCENES / "berzeri_pendulum.toml", FAILING)
 
 

@@ -88,7 +88,7 @@ def test_negative_eigenvalues_count_the_euler_loads_passed(ratio: float, negativ
 def test_a_stretch_no_beam_survives_fails_the_static_solve() -> None:
     """The elastica scene under a 1e12 N tip force: the solve stops at the first converged state
     with |r'| > 10, in the dynamic solvers' words, and keeps the states before."""
-    with pytest.warns(RunFailedWarning, match="the static run failed at load factor"):
+    with pytest.warns(RunFailedWarning, match=r"the static run failed \(kept to load factor"):
         result = run_scene(SCENES / "cantilever_elastica.toml", ["loads[0].value=[0.0, -1e12]"])
     assert result.status == "failed"
     assert f"(above {STRETCH_LIMIT:g}, a stretch no beam survives)" in result.message

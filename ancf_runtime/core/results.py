@@ -33,9 +33,12 @@ class RunFailedWarning(UserWarning):
 def warn_if_failed(result: Result, stacklevel: int = 2) -> None:
     """Warn (RunFailedWarning) when a result is a failed run; stacklevel as in warnings.warn."""
     if not result.ok:
-        where = f" at {result.abscissa_name} = {result.reached:.6g}" if len(result.time) else ""
+        # The message names where it failed; the last stored sample can be earlier (every > 1).
+        kept = (
+            f" (kept to {result.abscissa_name} = {result.reached:.6g})" if len(result.time) else ""
+        )
         warnings.warn(
-            f"the {result.analysis} run failed{where}: {' '.join(result.message.split())}",
+            f"the {result.analysis} run failed{kept}: {' '.join(result.message.split())}",
             RunFailedWarning,
             stacklevel=stacklevel + 1,
         )
