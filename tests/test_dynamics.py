@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -270,17 +271,22 @@ def test_a_fixed_step_that_cannot_resolve_a_fold_stops_with_where_and_why() -> N
     assert len(result.energy["total"]) == len(result.t) and 3.4 < result.t[-1] < 3.5
 
 
-def test_energy_conserving_runs_a_driven_clamp_and_agrees_with_generalized_alpha() -> None:
+@pytest.mark.parametrize("stretch", [False, True])
+def test_energy_conserving_runs_a_driven_clamp_and_agrees_with_generalized_alpha(stretch) -> None:
     """Found by the verification report: the discrete gradient compared U(q1, t + h) with
-    U(q0, t) in reduced coordinates, so the moving clamp broke Newton at the first step."""
+    U(q0, t) in reduced coordinates, so the moving clamp broke Newton at the first step.
+    With a stretching root (the default) the 1 rad kink at t = 0 costs one step cut."""
     system, beam = cases.clamped_beam(PAPER, 1.0, 10, rotation=Rotation("constant", 1.0))
+    model = system.model
+    model.joints[0] = replace(model.joints[0], stretch=stretch)
+    system = System(model)
     tips = []
     for integrator in ("energy-conserving", "generalized-alpha"):
         options = DynamicOptions(
             integrator=integrator, time_step=2e-3, end_time=1.0, adaptive=False
         )
         result = run_dynamic(system, options, (Probe("tip", "slope_angle", beam.end_point),))
-        assert result.ok and result.stats.rejected_steps == 0, result.message
+        assert result.ok and result.stats.rejected_steps <= int(stretch), result.message
         tips.append(result.probes["tip"][:, 0])
     assert tips[0][-1] == pytest.approx(1.0, abs=0.03)  # the tip follows the hub, with a small lag
     assert np.abs(tips[0] - tips[1]).max() < 2e-3

@@ -117,6 +117,22 @@ CASES = [
         ['joints[0].rotation={profile="constant", angular_velocity=1.0}'],
         "joints[0].rotation",
     ),
+    (
+        "stretch-on-plain-clamp",
+        None,
+        ['joints[0].type="clamp"', "joints[0].stretch=false"],
+        "joints[0].stretch",
+    ),
+    (
+        "driven-clamp-between-nodes",
+        None,
+        [
+            'joints[0].type="clamp"',
+            'joints[0].at="arm@0.2"',
+            'joints[0].rotation={profile="constant", angular_velocity=1.0}',
+        ],
+        "joints[0]",
+    ),
     ("unknown-joint", None, ["joints[0].type=hinge"], "joints[0].type"),
     ("unknown-load", None, ['loads=[{type="torque", at="arm.end", value=1.0}]'], "loads[0].type"),
     ("unknown-probe-type", None, ["probes[0].type=displacement"], "probes[0].type"),

@@ -1,9 +1,16 @@
-"""Joints as linear equations C q = b(t) in the absolute coordinates, and their elimination.
+"""Joints as linear equations C qt = b in the absolute coordinates, and their elimination.
 
 r(s) = S(Y) e is linear in the element coordinates e, so every joint of the model is a set of
 linear rows. Sparse Gauss-Jordan elimination makes one coordinate dependent per row, giving
-q = D qbar + P b(t): the independent coordinates qbar are a subset of q and D keeps the
+qt = D qbar + P b: the independent coordinates qbar are a subset of qt and D keeps the
 sparsity of the chain.
+
+A driven clamp (a clamp with a prescribed rotation theta(t)) sits at a node whose slope pair
+is expressed in the rotating frame of the drive, r' = R(theta(t)) w ("rotated nodes", see
+System.frames): the coordinates qt hold w, and q = T(t) qt. In qt the driven clamp is the
+constant row of a plain clamp (n0 . w = 0, the root stretches) or, with `stretch = false`,
+w = t0 (the whole slope prescribed). So D, P and b are constant; all the time dependence of
+the joints is in T(t).
 """
 
 from __future__ import annotations
@@ -29,11 +36,10 @@ def rotation_matrix(angle: float) -> np.ndarray:
 
 @dataclass
 class ConstraintRow:
-    """One linear joint equation sum_k c_k q_k = b."""
+    """One linear joint equation sum_k c_k qt_k = b."""
 
     coefficients: dict[int, float]
     value: float = 0.0  # constant right-hand side
-    rotating: tuple[int, int, np.ndarray] | None = None  # (joint, component, reference slope)
     joint: int = -1
     slope_direction: np.ndarray | None = None  # rows on r': the row reads slope_direction . r'
 
@@ -76,24 +82,25 @@ def constraint_rows(
                 rows.append(
                     ConstraintRow(dict(zip(dofs_a, s_a[i], strict=True)), float(target[i]), joint=j)
                 )
-            if joint.type == "clamp" and joint.rotation is None:
-                # Hold the direction of the slope only (n0 . r' = 0), so the root can stretch.
+            if joint.type == "clamp" and (joint.rotation is None or joint.stretch):
+                # Hold the direction of the slope only (n0 . r' = 0), so the root can stretch;
+                # a driven clamp's row reads n0 . w = 0 in the rotating frame of its node.
                 normal = np.array([-tangent_a[1], tangent_a[0]])
                 coefficients = dict(zip(dofs_a, normal @ sp_a, strict=True))
                 rows.append(ConstraintRow(coefficients, 0.0, joint=j, slope_direction=normal))
             elif joint.type == "clamp":
-                # A driven clamp prescribes the whole slope r' = R(theta(t)) t0 (linear in q), which
-                # also holds the stretch at the root at 1.
+                # stretch = false: the whole slope w = t0, i.e. r' = R(theta(t)) t0, which also
+                # holds the stretch at the root at 1.
                 for i in range(2):
                     coefficients = dict(zip(dofs_a, sp_a[i], strict=True))
-                    row = ConstraintRow(
-                        coefficients,
-                        float(tangent_a[i]),
-                        joint=j,
-                        slope_direction=np.eye(2)[i],
+                    rows.append(
+                        ConstraintRow(
+                            coefficients,
+                            float(tangent_a[i]),
+                            joint=j,
+                            slope_direction=np.eye(2)[i],
+                        )
                     )
-                    row.rotating = (j, i, tangent_a.copy())
-                    rows.append(row)
             continue
         dofs_b, s_b, sp_b = point_rows(joint.other)
         gap = np.hypot(*(q_reference[dofs_a] @ s_a.T - q_reference[dofs_b] @ s_b.T))
@@ -125,13 +132,13 @@ def constraint_rows(
 
 @dataclass(frozen=True)
 class Elimination:
-    """q = D qbar + P b(t): the outcome of eliminating the joint rows."""
+    """qt = D qbar + P b: the outcome of eliminating the joint rows."""
 
     D: sps.csr_matrix  # (n_full, n)
     P: sps.csr_matrix  # (n_full, rows)
     independent: np.ndarray  # full index of every independent coordinate
     reduced_index: np.ndarray  # reduced index of every full coordinate, -1 if dependent
-    b_constant: np.ndarray  # constant right-hand side of every row
+    b_constant: np.ndarray  # the right-hand side of every row
 
     @property
     def n(self) -> int:
@@ -205,23 +212,3 @@ def eliminate(rows: list[ConstraintRow], n_full: int, model: Model) -> Eliminati
         reduced_index,
         np.array([row.value for row in rows]),
     )
-
-
-def right_hand_side(
-    rows: list[ConstraintRow], b_constant: np.ndarray, model: Model, t: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """b(t) and its first two time derivatives (driven clamps turn their slope rows)."""
-    b = b_constant.copy()
-    bd, bdd = np.zeros_like(b), np.zeros_like(b)
-    for r, row in enumerate(rows):
-        if row.rotating is None:
-            continue
-        joint, component, slope = row.rotating
-        theta, rate, acceleration = model.joints[joint].rotation.evaluate(t)
-        c, s = math.cos(theta), math.sin(theta)
-        turned = np.array([c * slope[0] - s * slope[1], s * slope[0] + c * slope[1]])
-        perpendicular = np.array([-turned[1], turned[0]])
-        b[r] = turned[component]
-        bd[r] = rate * perpendicular[component]
-        bdd[r] = acceleration * perpendicular[component] - rate**2 * turned[component]
-    return b, bd, bdd

@@ -52,7 +52,7 @@ class InitialState:
                 f"the initial state violates the joints by {np.max(np.abs(gap)):.3g} "
                 "(it must satisfy every joint of this model)"
             )
-        return q[system.independent].copy(), qd[system.independent].copy()
+        return system.reduce_state(q, qd, self.time)
 
     @classmethod
     def from_result(cls, path: str | Path, at: float | None = None) -> InitialState:

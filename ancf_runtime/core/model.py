@@ -286,7 +286,9 @@ class Joint:
     """A linear joint. `pin` and `clamp` fix a beam point to the ground; `revolute` and
     `weld` connect two beam points (position; weld also the slope, at its reference angle);
     `slider` keeps a point on the line through its reference position along `direction`.
-    A clamp's `rotation` (a Rotation, any time profile or a callable of t) turns its slope.
+    A clamp's `rotation` (a Rotation, any time profile or a callable of t) turns its slope; it
+    must sit at a node. A driven clamp holds the direction of the slope, and the root stretches
+    as at a plain clamp; `stretch = False` prescribes the whole slope r' = R(theta(t)) t0 instead.
     name: labels its reactions (default: joint<i>, i its index in the model)."""
 
     type: str
@@ -295,6 +297,7 @@ class Joint:
     rotation: Profile | None = None
     direction: tuple[float, float] | None = None  # slider only: the line's direction
     name: str | None = None
+    stretch: bool = True  # driven clamp only: False holds the root's stretch |r'| at 1
 
     def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
@@ -315,6 +318,11 @@ class Joint:
             raise ValueError(f"only a clamp can have a prescribed rotation, not a {self.type}")
         if self.rotation is not None:
             object.__setattr__(self, "rotation", as_profile(self.rotation))
+        if not self.stretch and self.rotation is None:
+            raise ValueError(
+                "stretch = false is for a driven clamp (a clamp with a rotation) only; a plain "
+                "clamp lets the root stretch"
+            )
         if self.type == "slider":
             if self.direction is None:
                 raise ValueError("a slider needs a direction [dx, dy] of its line")

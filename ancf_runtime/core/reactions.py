@@ -60,19 +60,42 @@ def balance(
             balance -= factors[:, k : k + 1] * vector[None, :]
     if system.machines is not None:
         return _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic)
-    if dynamic:
+    if dynamic and system.rotating:
+        for i, t in enumerate(time):
+            balance[i] += _rotating_inertia(system, float(t), q[i], qd[i], balance[i], None)
+    elif dynamic:
         inertia_rhs = np.zeros((ns, system.n_full))
-        if system.time_dependent:
-            second = np.array([system.constraint_rhs(t)[2] for t in time])
-            inertia_rhs = (system.P @ second.T).T
-            balance_reduced = system.DT @ (balance + (system.full_mass @ inertia_rhs.T).T).T
-        else:
-            balance_reduced = system.DT @ balance.T
+        balance_reduced = system.DT @ balance.T
         mass_lu = system.layout.factor(system.mass_storage)
         reduced_acceleration = -system.layout.solve(mass_lu, np.asfortranarray(balance_reduced))
         acceleration = (system.D @ reduced_acceleration).T + inertia_rhs
         balance += (system.full_mass @ acceleration.T).T
     return balance
+
+
+def _rotating_inertia(
+    system: System,
+    t: float,
+    q: np.ndarray,
+    qd: np.ndarray,
+    forces: np.ndarray,
+    body_mass: sps.csr_matrix | None,
+) -> np.ndarray:
+    """M q'' of a sample with driven clamps: q'' = T D a + 2 T' D v + T'' qt, with a from
+    Mbar(t) a = -D^T T^T (forces + M (2 T' D v + T'' qt)); M includes the bodies' masses."""
+    frames = system.frames
+    qt = frames.to_frame(q, t)
+    vt = frames.to_frame(qd - frames.frame_velocity(qt, t), t)
+    turning = frames.frame_acceleration(qt, vt, t)
+    mass = system.full_mass if body_mass is None else system.full_mass + body_mass
+    storage = system.mass_at(t)[1]
+    if body_mass is not None:
+        blocks = system.machines.mass_blocks(q)
+        storage = storage + system.assemble_matrix(blocks, t=t)
+    reduced = -system.layout.solve(
+        system.layout.factor(storage), system.reduce(forces + mass @ turning, t)
+    )
+    return mass @ (frames.to_full(system.D @ reduced, t) + turning)
 
 
 def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic):
@@ -89,24 +112,22 @@ def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dyna
             continue
         v = zero if qd is None else qd[i]
         balance[i] += machines.dynamic(q[i], v, zero, float(t), None)[0]
-        second = system.P @ system.constraint_rhs(float(t))[2] if system.time_dependent else zero
         mass = system.mass_storage
         blocks = machines.mass_blocks(q[i])
         body_mass = None
         if blocks is not None:
-            mass = mass + system.assemble_matrix(blocks)
             r = np.repeat(system.element_dofs, 8, axis=1).ravel()
             c = np.tile(system.element_dofs, (1, 8)).ravel()
             body_mass = sps.csr_matrix(
                 (blocks.ravel(), (r, c)), shape=(system.n_full, system.n_full)
             )
-        inertia = system.full_mass @ second
-        if body_mass is not None:
-            inertia = inertia + body_mass @ second
-        reduced = -system.layout.solve(
-            system.layout.factor(mass), system.DT @ (balance[i] + inertia)
-        )
-        acceleration = system.D @ reduced + second
+        if system.rotating:
+            balance[i] += _rotating_inertia(system, float(t), q[i], v, balance[i], body_mass)
+            continue
+        if blocks is not None:
+            mass = mass + system.assemble_matrix(blocks)
+        reduced = -system.layout.solve(system.layout.factor(mass), system.DT @ balance[i])
+        acceleration = system.D @ reduced
         balance[i] += system.full_mass @ acceleration
         if body_mass is not None:
             balance[i] += body_mass @ acceleration
@@ -136,9 +157,13 @@ def ground_reactions(
     vals = [v for row in rows for v in row.coefficients.values()]
     C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
     normal = (C @ C.T).toarray()
-    multipliers = np.linalg.lstsq(
-        normal, (C @ balance(system, time, q, dynamic, static_factor, qd).T), rcond=None
-    )[0].T
+    forces = balance(system, time, q, dynamic, static_factor, qd)
+    frame_times = np.asarray(time, float) if dynamic else np.zeros(len(q))  # statics: t = 0
+    if system.rotating:  # the joint rows hold in the drives' frames: qt = T^T q
+        forces = np.array(
+            [system.frames.to_frame(f, t) for f, t in zip(forces, frame_times, strict=True)]
+        )
+    multipliers = np.linalg.lstsq(normal, (C @ forces.T), rcond=None)[0].T
     out = {}
     names = system.model.joint_names()
     for j in grounded:
@@ -156,6 +181,10 @@ def ground_reactions(
         slope_force = sum(
             multipliers[:, [r]] * rows[r].slope_direction[None, :] for r in joint_rows[2:]
         )
+        if joint.rotation is not None:  # the slope force acts in the drive's frame
+            k = system.frames.joints.index(j)
+            turn = np.array([system.frames.rotations(t)[k] for t in frame_times])
+            slope_force = np.einsum("sij,sj->si", turn, slope_force)
         moment = slope[:, 0] * slope_force[:, 1] - slope[:, 1] * slope_force[:, 0]  # r' x force
         out[names[j]] = np.c_[multipliers[:, joint_rows[:2]], moment]
     return out

@@ -1,9 +1,12 @@
-"""The assembled system: coordinates, elements, linear constraints eliminated as q = D qbar + P b(t).
+"""The assembled system: coordinates, elements, linear constraints eliminated as
+q = T(t) (D qbar + P b).
 
 Every beam has 4 (n + 1) absolute coordinates [r, r'] per node. Joints are linear equations
-C q = b(t) in those coordinates (r(s) = S(Y) e is linear in e); they are eliminated by sparse
-Gauss-Jordan elimination, so the independent coordinates qbar are a subset of q and the
-reduced matrices keep the sparsity of the chain. Element loops are vectorized kernel calls.
+C qt = b in those coordinates (r(s) = S(Y) e is linear in e); they are eliminated by sparse
+Gauss-Jordan elimination, so the independent coordinates qbar are a subset of qt and the
+reduced matrices keep the sparsity of the chain. T(t) is the identity but on the slope pairs of
+driven clamps' nodes, which it turns with their drives (frames.py): a model without a driven
+clamp has T = I and runs exactly as before. Element loops are vectorized kernel calls.
 """
 
 from __future__ import annotations
@@ -15,8 +18,10 @@ import numpy as np
 import scipy.sparse as sps
 
 from .. import kernels
-from .constraints import constraint_rows, eliminate, right_hand_side
+from .constraints import constraint_rows, eliminate
 from .element_inputs import group_inputs, kernel_inputs, module_extra_inputs
+from .errors import ModelError
+from .frames import RotatedNodes
 from .linalg import MatrixLayout
 from .model import N_DOF, Formulation, Joint, Model, Point
 
@@ -173,30 +178,88 @@ class System:
         return self.element_dofs[location.element], s, sp
 
     def _eliminate_constraints(self) -> None:
-        """Joint rows, eliminated as q = D qbar + P b(t) (see constraints)."""
+        """Joint rows, eliminated as qt = D qbar + P b (see constraints), and the rotated
+        nodes of the driven clamps (q = T(t) qt, see frames)."""
         self.constraint_rows = constraint_rows(self.model, self.point_rows, self.q_reference)
         elimination = eliminate(self.constraint_rows, self.n_full, self.model)
         self.elimination = elimination
         self.D, self.P = elimination.D, elimination.P
         self.DT = self.D.T.tocsr()
+        self.offset = self.P @ elimination.b_constant  # P b
         self.independent, self.reduced_index = elimination.independent, elimination.reduced_index
         self.n = elimination.n
         self.selection = elimination.selection  # joints only fix or share coordinates
-        self.time_dependent = any(row.rotating is not None for row in self.constraint_rows)
+        self.frames = self._rotated_nodes()
+        #: True when a driven clamp turns coordinates with time (q = T(t) qt)
+        self.rotating = self.frames is not None
 
-    def constraint_rhs(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """b(t) and its first two time derivatives."""
-        return right_hand_side(self.constraint_rows, self.elimination.b_constant, self.model, t)
+    def _rotated_nodes(self) -> RotatedNodes | None:
+        """The slope pairs of the driven clamps' nodes; ModelError for a driven clamp between
+        nodes, or another joint that uses such a pair (its row would turn with the drive)."""
+        driven = [(j, jt) for j, jt in enumerate(self.model.joints) if jt.rotation is not None]
+        if not driven:
+            return None
+        dofs = []
+        for j, joint in driven:
+            location = self.locate(joint.at)
+            at_node = min(location.position, 1.0 - location.position) < 1e-12
+            if not at_node:
+                beam = self.model.beam(joint.at.beam)
+                le = beam.length / beam.elements
+                raise ModelError(
+                    f"joint {j} ({joint.describe()}): a driven clamp must sit at a node (the "
+                    f"beam's start or end or an element boundary, every {le:g} m along "
+                    f"{beam.name}), not at s = {joint.at.arc_length:g} m",
+                    ("joints", j),
+                )
+            first = 2 if location.position < 0.5 else 6
+            dofs.append(self.element_dofs[location.element][first : first + 2])
+        pairs = np.array(dofs, dtype=np.intp)
+        owners = {int(d): j for (j, _), pair in zip(driven, pairs, strict=True) for d in pair}
+        for row in self.constraint_rows:
+            for d in row.coefficients:
+                j = owners.get(int(d))
+                if j is not None and row.joint != j:
+                    other = self.model.joints[row.joint]
+                    raise ModelError(
+                        f"joint {row.joint} ({other.describe()}) uses the slope at the node of "
+                        f"the driven clamp {j}, which turns with its drive; move the joint to "
+                        "another node",
+                        ("joints", row.joint),
+                    )
+        return RotatedNodes(
+            pairs, tuple(jt.rotation for _, jt in driven), tuple(j for j, _ in driven)
+        )
+
+    def frame_coordinates(self, qbar: np.ndarray) -> np.ndarray:
+        """qt = D qbar + P b: the full coordinates with driven nodes in their drives' frames."""
+        return self.D @ qbar + self.offset
 
     def expand(self, qbar: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """Full coordinates q = D qbar + P b(t)."""
-        return self.D @ qbar + self.P @ self.constraint_rhs(t)[0]
+        """Full coordinates q = T(t) (D qbar + P b)."""
+        qt = self.D @ qbar + self.offset
+        return qt if self.frames is None else self.frames.to_full(qt, t)
 
-    def expand_rate(self, vbar: np.ndarray, t: float = 0.0) -> np.ndarray:
-        return self.D @ vbar + self.P @ self.constraint_rhs(t)[1]
+    def expand_rate(
+        self, vbar: np.ndarray, t: float = 0.0, qbar: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Full rates q' = T D vbar + T' qt (qbar is needed when a driven clamp turns)."""
+        vt = self.D @ vbar
+        if self.frames is None:
+            return vt
+        if qbar is None:
+            raise ValueError("the rates of a model with a driven clamp need the coordinates too")
+        qt = self.D @ qbar + self.offset
+        return self.frames.to_full(vt, t) + self.frames.frame_velocity(qt, t)
 
-    def reduce(self, full_vector: np.ndarray) -> np.ndarray:
-        """D^T v: a full generalized force in the independent coordinates."""
+    def frame_acceleration(self, qbar: np.ndarray, vbar: np.ndarray, t: float) -> np.ndarray:
+        """2 T' D vbar + T'' qt: the part of q'' that the turning frames make (full)."""
+        return self.frames.frame_acceleration(self.D @ qbar + self.offset, self.D @ vbar, t)
+
+    def reduce(self, full_vector: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """D^T T(t)^T v: a full generalized force in the independent coordinates."""
+        if self.frames is not None:
+            full_vector = self.frames.to_frame(full_vector, t)
         return self.DT @ full_vector
 
     # ------------------------------------------------------------------ matrices
@@ -219,10 +282,15 @@ class System:
             pair_rows, pair_cols = self._block_entries(pair_cols)
             rows_idx, cols_idx = np.r_[rows_idx, pair_rows], np.r_[cols_idx, pair_cols]
         self.layout = MatrixLayout(self.n, rows_idx, cols_idx)
+        self._hits = self._pair_hits = None
+        if self.frames is not None:
+            self._hits = self.frames.hits(self.block_dofs)
+            if self.pair_dofs is not None:
+                self._pair_hits = self.frames.hits(self.pair_dofs)
         mass = np.zeros((self.n_elements, N_DOF, N_DOF))
         self.common.mass_matrix(self.length, self.density, self.area, mass)
         self.element_mass = mass
-        self.mass_storage = self.assemble_matrix(mass)
+        self.mass_storage = self.assemble_matrix(mass)  # at t = 0 (static and modal analyses)
         self.mass = self.layout.to_sparse(self.mass_storage).tocsr()  # reduced M (sparse)
         r = np.repeat(self.element_dofs, N_DOF, axis=1).ravel()
         c = np.tile(self.element_dofs, (1, N_DOF)).ravel()
@@ -277,13 +345,25 @@ class System:
         element_blocks: np.ndarray,
         moment_blocks: np.ndarray | None = None,
         pair_blocks: np.ndarray | None = None,
+        t: float = 0.0,
+        right: np.ndarray | None = None,
+        right_only: bool = False,
     ) -> np.ndarray:
-        """Reduced storage of D^T (sum of blocks) D; pair_blocks: the 16 x 16 blocks of
-        machines between two elements (zero when None)."""
-        values = self._reduce_blocks(self._pad_blocks(element_blocks, moment_blocks))
+        """Reduced storage of D^T T(t)^T (sum of blocks) T(t) D; pair_blocks: the 16 x 16
+        blocks of machines between two elements (zero when None). right, right_only: the
+        blocks are first multiplied by a pair factor on the right (RotatedNodes.project_blocks);
+        only with driven clamps."""
+        blocks = self._pad_blocks(element_blocks, moment_blocks)
+        if self.frames is not None:
+            blocks = self.frames.project_blocks(blocks, self._hits, t, right, right_only)
+        values = self._reduce_blocks(blocks)
         if self.pair_dofs is not None:
             if pair_blocks is None:
                 pair_blocks = np.zeros((len(self.pair_dofs), 2 * N_DOF, 2 * N_DOF))
+            if self.frames is not None:
+                pair_blocks = self.frames.project_blocks(
+                    pair_blocks, self._pair_hits, t, right, right_only
+                )
             pairs = self._reduce(pair_blocks, self._pair_transform)
             values = np.concatenate([values.ravel(), pairs.ravel()])
         return self.layout.assemble(values)
@@ -388,10 +468,11 @@ class System:
         load_factor: float | None = None,
         jacobian: bool = False,
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """f(qbar, t) = D^T (Q_elastic - Q_applied + M P b''(t)) and its Jacobian storage.
+        """f(qbar, t) = D^T T(t)^T (Q_elastic - Q_applied) and its Jacobian storage.
 
         load_factor None: dynamic ramps at time t; a number: every load (and gravity) scaled by it.
-        The equations of motion are Mbar qbar'' + f = 0.
+        The equations of motion are Mbar qbar'' + f = 0 (with driven clamps, plus the inertia
+        of the turning frames, AncfProblem.frame_force).
         """
         q = self.expand(qbar, t)
         if load_factor is None:
@@ -409,14 +490,24 @@ class System:
             full = full + extra
             if jacobian:
                 jacobians = jacobians + blocks
-        if self.time_dependent:
-            full = full + self.full_mass @ (self.P @ self.constraint_rhs(t)[2])
         storage = None
         if jacobian:
             storage = self.assemble_matrix(
-                jacobians, None if moment_jacobians is None else -moment_jacobians, pairs
+                jacobians, None if moment_jacobians is None else -moment_jacobians, pairs, t
             )
-        return self.reduce(full), storage
+        return self.reduce(full, t), storage
+
+    def mass_at(self, t: float) -> tuple[object, np.ndarray]:
+        """The reduced mass D^T T^T M T D at t: (sparse, storage); constant without driven
+        clamps (then mass and mass_storage)."""
+        if self.frames is None:
+            return self.mass, self.mass_storage
+        cached = getattr(self, "_mass_cache", None)
+        if cached is None or cached[0] != t:
+            storage = self.assemble_matrix(self.element_mass, t=t)
+            cached = (t, self.layout.to_sparse(storage).tocsr(), storage)
+            self._mass_cache = cached
+        return cached[1], cached[2]
 
     def static_factors(self, load_factor: float) -> np.ndarray:
         """Factor of every load in a static run: the load factor times the settled value of
@@ -425,7 +516,8 @@ class System:
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Reference shape at rest, or rotating rigidly about the first pin or clamp."""
+        """Reference shape at rest, or rotating rigidly about the first pin or clamp (the
+        reference is the state in the drives' frames, so a driven node starts at theta(0))."""
         qbar = self.q_reference[self.independent].copy()
         omega = self.model.initial_angular_velocity
         vbar = np.zeros(self.n)
@@ -442,12 +534,28 @@ class System:
             rate[:, 1] = omega * (nodes[:, 0] - centre[0])
             rate[:, 2] = -omega * nodes[:, 3]
             rate[:, 3] = omega * nodes[:, 2]
-            vbar = rate.ravel()[self.independent]
+            rate = rate.ravel()
+            if self.frames is not None:  # w' = R^T (r'' - R' w) on a driven node
+                qt = self.frame_coordinates(qbar)
+                rate = self.frames.to_frame(rate - self.frames.frame_velocity(qt, 0.0), 0.0)
+            vbar = rate[self.independent]
         return qbar, vbar
 
+    def reduce_state(
+        self, q: np.ndarray, qd: np.ndarray, t: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(qbar, vbar) of a full state at t (the inverse of expand and expand_rate)."""
+        if self.frames is None:
+            return q[self.independent].copy(), qd[self.independent].copy()
+        qt = self.frames.to_frame(q, t)
+        vt = self.frames.to_frame(qd - self.frames.frame_velocity(qt, t), t)
+        return qt[self.independent].copy(), vt[self.independent].copy()
+
     def constraint_residual(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """C q - b(t) of every joint equation (zero up to round-off after elimination)."""
-        b, _, _ = self.constraint_rhs(t)
+        """C qt - b of every joint equation, qt = T(t)^T q (zero up to round-off)."""
+        b = self.elimination.b_constant
+        if self.frames is not None:
+            q = self.frames.to_frame(q, t)
         return (
             np.array(
                 [sum(c * q[k] for k, c in row.coefficients.items()) for row in self.constraint_rows]

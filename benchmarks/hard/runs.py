@@ -205,7 +205,7 @@ def row_of(
 ) -> Row:
     stats = result.stats
     growth = drift = scale = math.nan
-    if not result.system.time_dependent:  # a driven clamp does work no one accounts for
+    if not result.system.rotating:  # a driven clamp does work no one accounts for
         growth, drift, scale = energy_numbers(result.energy["total"], result.energy["kinetic"])
     answer = math.nan
     if case.answer is not None and len(result.t) > 1:
@@ -273,8 +273,8 @@ def run_exudyn(case: HardCase, step: float, quick: bool, default_tolerances: boo
 
     system, _ = case.build(EXUDYN_MODEL)
     end = case.end_time(quick)
-    _, v0 = system.initial_state()
-    rates = system.expand_rate(v0).reshape(-1, 4)
+    q0, v0 = system.initial_state()
+    rates = system.expand_rate(v0, 0.0, q0).reshape(-1, 4)
     model = exudyn_of(system.model, rates, states=True)
     settings = settings_for(system.model)
     label = f"generalized-alpha rho_inf 0.9, fixed h = {step:g} s"

@@ -221,9 +221,16 @@ def _joint(table: Table, model: Model, names: set[str]) -> Joint:
                 "rotation", f"only a clamp can have a prescribed rotation, not a {kind}"
             )
         rotation = _rotation(table.table("rotation", "joints.rotation"))
+    stretch = True
+    if table.has("stretch"):
+        if rotation is None:
+            raise table.error(
+                "stretch", "only a driven clamp (a clamp with a rotation) takes stretch"
+            )
+        stretch = table.boolean("stretch")
     name = read_name(table, names, "joint") if table.has("name") else None
     try:
-        return Joint(kind, a, other, rotation, direction, name)
+        return Joint(kind, a, other, rotation, direction, name, stretch)
     except ValueError as error:
         raise SceneError(table.file, table.path, str(error)) from None
 

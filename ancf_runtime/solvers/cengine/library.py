@@ -161,8 +161,8 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         return None, (
             f"the beams use {len(system.groups)} element formulations; a C stepper holds one"
         )
-    if system.time_dependent:
-        return None, "a prescribed rotation makes the constraints time-dependent"
+    if system.rotating:
+        return None, "a prescribed rotation turns its node with time (no rotated nodes in C yet)"
     if system.moment_loads:
         return None, "moment loads are not in the C stepper"
     machine_reason = machines.unsupported(system, options.integrator)
@@ -194,7 +194,7 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         rows = rows[rows >= 0]
         if len(rows):
             bandwidth = max(bandwidth, int(rows.max() - rows.min()))
-    offset = system.P @ system.constraint_rhs(0.0)[0]
+    offset = system.offset
     return Plan(library, full_map, offset, bandwidth), ""
 
 

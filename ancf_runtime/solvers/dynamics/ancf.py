@@ -18,15 +18,16 @@ from .machines import ancf_problem
 def full_states(
     system: System, times: np.ndarray, qbar: np.ndarray, vbar: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Full coordinates q = D qbar + P b(t) and rates of stored reduced samples, vectorized."""
+    """Full coordinates q = T(t) (D qbar + P b) and rates of stored reduced samples."""
     q = np.asarray((system.D @ qbar.T).T)
     qd = np.asarray((system.D @ vbar.T).T)
-    if system.time_dependent:
-        rhs = [system.constraint_rhs(t) for t in times]
-        q += np.asarray((system.P @ np.array([b for b, _, _ in rhs]).T).T)
-        qd += np.asarray((system.P @ np.array([bd for _, bd, _ in rhs]).T).T)
-    elif system.P.nnz:
-        q += system.P @ system.constraint_rhs(0.0)[0]
+    if system.P.nnz:
+        q += system.offset
+    if system.rotating:  # the driven clamps' frames turn with time: sample by sample
+        frames = system.frames
+        for i, t in enumerate(times):
+            qd[i] = frames.to_full(qd[i], t) + frames.frame_velocity(q[i], t)
+            q[i] = frames.to_full(q[i], t)
     return q, qd
 
 

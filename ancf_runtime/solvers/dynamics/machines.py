@@ -45,12 +45,14 @@ class MachineProblem(AncfProblem):
         self._total_mass_lu = None
 
     # ------------------------------------------------------------------ states
-    def full_acceleration(self, a: np.ndarray, t: float) -> np.ndarray:
-        """D a + P b''(t)."""
+    def full_acceleration(
+        self, q: np.ndarray, v: np.ndarray, a: np.ndarray, t: float
+    ) -> np.ndarray:
+        """q'' = T D a + 2 T' D v + T'' qt (T = I without driven clamps)."""
         system = self.system
         full = system.D @ a
-        if system.time_dependent:
-            full = full + system.P @ system.constraint_rhs(t)[2]
+        if system.rotating:
+            full = system.frames.to_full(full, t) + system.frame_acceleration(q, v, t)
         return full
 
     @property
@@ -68,30 +70,35 @@ class MachineProblem(AncfProblem):
     # ------------------------------------------------------------------ equations of motion
     def _dynamic(self, q, v, a, t, coefficients):
         q_full, v_full = self.full(q, v, t)
-        a_full = None if a is None else self.full_acceleration(a, t)
+        a_full = None if a is None else self.full_acceleration(q, v, a, t)
         return self.machines.dynamic(q_full, v_full, a_full, t, coefficients)
 
     def residual(self, q, v, a, t, coefficients, stats):
         r, storage = super().residual(q, v, a, t, coefficients, stats)
         force, blocks, pairs = self._dynamic(q, v, a, t, coefficients)
-        r = r + self.system.reduce(force)
+        r = r + self.system.reduce(force, t)
         if coefficients is not None:
-            storage = storage + self.system.assemble_matrix(blocks, None, pairs)
+            storage = storage + self.system.assemble_matrix(blocks, None, pairs, t)
         return r, storage
 
     def total_mass(self, q: np.ndarray, t: float) -> np.ndarray:
         """Storage of M + M_b(q) (the bodies' mass matrices at q)."""
+        mass_storage = self.system.mass_at(t)[1]
         blocks = self.machines.mass_blocks(self.system.expand(q, t))
         if blocks is None:
-            return self.system.mass_storage
-        return self.system.mass_storage + self.system.assemble_matrix(blocks)
+            return mass_storage
+        return mass_storage + self.system.assemble_matrix(blocks, t=t)
 
     def acceleration(self, q, v, t, stats):
         """The a of M(q) a + f + F(q, v, 0) = 0 (F is linear in a with slope M_b(q))."""
         system = self.system
         f, _ = self.forces(q, t, False, stats)
         force, _, _ = self._dynamic(q, v, np.zeros(self.n), t, None)
-        f = f + system.reduce(force)
+        f = f + system.reduce(force, t)
+        if system.rotating:  # the frames turn the mass matrix with time
+            f = f + self.frame_force(q, v, t)
+            stats.factorizations += 1
+            return -self.layout.solve(self.layout.factor(self.total_mass(q, t)), f)
         lu = self.mass_lu(stats)  # the beams' LU (the C engine's at creation, too)
         if self.machines.bodies is not None and self._constant_mass:
             if self._total_mass_lu is None:
@@ -144,10 +151,10 @@ class MachineProblem(AncfProblem):
             )
         coefficients = (4.0 / (h * h), 2.0 / h, 1.0) if want_matrix else None
         dynamic, d_blocks, d_pairs = self._dynamic(q_mid, v_mid, a_mid, t_mid, coefficients)
-        r = r + 2.0 * system.reduce(force + dynamic)
+        r = r + 2.0 * system.reduce(force + dynamic, t_mid)
         if want_matrix:
             pairs = _sum(pairs, d_pairs)
-            storage = storage + system.assemble_matrix(blocks + d_blocks, None, pairs)
+            storage = storage + system.assemble_matrix(blocks + d_blocks, None, pairs, t_mid)
         return r, storage
 
     # ------------------------------------------------------------------ energies and work
@@ -177,7 +184,7 @@ class MachineProblem(AncfProblem):
         total = 0.0
         for q, v, t in ((q0, v0, t0), (q1, v1, t1)):
             force, _, _ = self._dynamic(q, v, None, t, None)
-            total += float(force @ system.expand_rate(v, t))
+            total += float(force @ system.expand_rate(v, t, q))
         return 0.5 * (t1 - t0) * total
 
 

@@ -100,7 +100,9 @@ class DynamicProblem(Protocol):
 class AncfProblem:
     """An assembled ANCF System as a DynamicProblem: constant mass, f(q, t) from the kernels.
 
-    f = D^T (Q_elastic - Q_applied + M P b''(t)); energies T + U_axial + U_bending + U_gravity;
+    f = D^T T^T (Q_elastic - Q_applied + M (2 T' D v + T'' qt)) (the last term only with driven
+    clamps, whose nodes turn with T(t), see core/frames.py); energies T + U_axial + U_bending +
+    U_gravity;
     the energy-conserving scheme uses an element-wise discrete gradient of the strain energy
     (Gonzalez 1996 per element, with the element mass matrix as metric), whose Jacobian is
     exact, so Newton converges quadratically on it.
@@ -115,7 +117,7 @@ class AncfProblem:
         length = max(beam.length for beam in system.model.beams)
         full_scale = np.where(np.arange(system.n_full) % 4 < 2, length, 1.0)
         self.error_scale = full_scale[system.independent]  # positions / L, slopes / 1
-        self.balanced = not system.time_dependent  # a driven clamp does unaccounted work
+        self.balanced = not system.rotating  # a driven clamp does unaccounted work
         self._mass_lu: Factorization | None = None
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
@@ -128,7 +130,7 @@ class AncfProblem:
         return self.system.initial_state()
 
     def full(self, q: np.ndarray, v: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-        return self.system.expand(q, t), self.system.expand_rate(v, t)
+        return self.system.expand(q, t), self.system.expand_rate(v, t, q)
 
     @property
     def mass(self):
@@ -170,19 +172,46 @@ class AncfProblem:
 
     def residual(self, q, v, a, t, coefficients, stats):
         f, stiffness = self.forces(q, t, coefficients is not None, stats)
-        r = self.system.mass @ a + f
+        system = self.system
+        if not system.rotating:
+            r = system.mass @ a + f
+            if coefficients is None:
+                return r, None
+            c_a, _, c_q = coefficients
+            return r, c_a * system.mass_storage + c_q * stiffness
+        mass, mass_storage = system.mass_at(t)
+        r = mass @ a + f + self.frame_force(q, v, t)
         if coefficients is None:
             return r, None
-        c_a, _, c_q = coefficients
-        return r, c_a * self.system.mass_storage + c_q * stiffness
+        c_a, c_v, c_q = coefficients
+        return r, c_a * mass_storage + c_q * stiffness + self.frame_matrix(t, c_v, c_q)
+
+    def frame_force(self, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
+        """D^T T^T M (2 T' D v + T'' qt): the inertia of the driven clamps' turning frames."""
+        system = self.system
+        return system.reduce(system.full_mass @ system.frame_acceleration(q, v, t), t)
+
+    def frame_matrix(self, t: float, c_v: float, c_q: float) -> np.ndarray:
+        """Storage of c_v d/dv + c_q d/dq of frame_force: D^T T^T M (2 c_v T' + c_q T'') D."""
+        system = self.system
+        first, second = system.frames.rates(t)
+        factor = 2.0 * c_v * first + c_q * second
+        return system.assemble_matrix(system.element_mass, t=t, right=factor, right_only=True)
 
     def acceleration(self, q, v, t, stats):
-        lu = self.mass_lu(stats)
         f, _ = self.forces(q, t, False, stats)
+        if self.system.rotating:
+            stats.factorizations += 1
+            lu = self.layout.factor(self.system.mass_at(t)[1])
+            return -self.layout.solve(lu, f + self.frame_force(q, v, t))
+        lu = self.mass_lu(stats)
         return -self.layout.solve(lu, f)
 
     def acceleration_jacobian(self, q, v, t, stats) -> np.ndarray:
-        """d(q', v')/d(q, v) = [[0, I], [-Mbar^-1 K, 0]], dense (for Radau)."""
+        """d(q', v')/d(q, v) = [[0, I], [-Mbar^-1 K, 0]], dense (for Radau); with driven
+        clamps [[0, I], [-Mbar(t)^-1 (K + K_frame), -Mbar(t)^-1 G_frame]]."""
+        if self.system.rotating:
+            return self._rotating_acceleration_jacobian(q, v, t, stats)
         n = self.n
         if getattr(self, "_inverse_mass", None) is None:
             # Dense Mbar^-1 once: LAPACK getrs with n right-hand sides at every Jacobian was
@@ -193,6 +222,20 @@ class AncfProblem:
         jacobian = np.zeros((2 * n, 2 * n))
         jacobian[:n, n:] = np.eye(n)
         jacobian[n:, :n] = -(self._inverse_mass @ stiffness)
+        return jacobian
+
+    def _rotating_acceleration_jacobian(self, q, v, t, stats) -> np.ndarray:
+        n = self.n
+        a = self.acceleration(q, v, t, stats)
+        _, stiffness = self.residual(q, v, a, t, (0.0, 0.0, 1.0), stats)
+        _, gyroscopic = self.residual(q, v, a, t, (0.0, 1.0, 0.0), stats)
+        lu = self.layout.factor(self.system.mass_at(t)[1])
+        stats.factorizations += 1
+        jacobian = np.zeros((2 * n, 2 * n))
+        jacobian[:n, n:] = np.eye(n)
+        for columns, storage in ((slice(0, n), stiffness), (slice(n, 2 * n), gyroscopic)):
+            dense = self.layout.to_sparse(storage).toarray()
+            jacobian[n:, columns] = -self.layout.solve(lu, dense)
         return jacobian
 
     # ------------------------------------------------------------------ energy-conserving
@@ -302,8 +345,10 @@ class AncfProblem:
         factors = system.load_factors(t_mid)
         applied, moment_jacobians = system.applied_force(q_mid, factors, want_matrix)
         full = system.scatter(g) - applied
-        if system.time_dependent:
-            full = full + system.full_mass @ (system.P @ system.constraint_rhs(t_mid)[2])
+        if system.rotating:
+            return self._rotating_energy_residual(
+                q0, v0, q1, t, h, full, blocks, moment_jacobians, want_matrix
+            )
         dq = q1 - q0
         r = 2.0 * ((2.0 / (h * h)) * (system.mass @ (dq - h * v0)) + system.reduce(full))
         storage = None
@@ -314,6 +359,42 @@ class AncfProblem:
                 blocks, moments
             )
         return r, storage
+
+    def _rotating_energy_residual(
+        self, q0, v0, q1, t, h, full, blocks, moment_jacobians, want_matrix
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """The midpoint step with driven clamps, projected at the midpoint frame T_m:
+
+        r = 2 D^T T_m^T [ M (V1 - V0)/h + g - Q_applied(m) ],  V_i = T_i D v_i + T_i' qt_i,
+
+        with v1 = 2 (q1 - q0)/h - v0. With a constant angle it is the step above. Its matrix
+        2 D^T T_m^T [ M ((2/h) T1 + T1')/h + dg/de1 T1 ] D is exact (dg/de1 at e1 = T1 qt1).
+        """
+        system = self.system
+        t1, t_mid = t + h, t + 0.5 * h
+        v1 = 2.0 * (q1 - q0) / h - v0
+        velocity0, velocity1 = system.expand_rate(v0, t, q0), system.expand_rate(v1, t1, q1)
+        full = full + system.full_mass @ (velocity1 - velocity0) / h
+        r = 2.0 * system.reduce(full, t_mid)
+        if not want_matrix:
+            return r, None
+        frames = system.frames
+        turn = np.einsum("kij,klj->kil", frames.rotations(t1), frames.rotations(t_mid))
+        first, _ = frames.rates(t1)
+        inertia = (2.0 / (h * h)) * system.assemble_matrix(
+            system.element_mass, t=t_mid, right=turn
+        ) + (1.0 / h) * system.assemble_matrix(
+            system.element_mass,
+            t=t_mid,
+            right=np.einsum("kij,kjl->kil", first, turn),
+            right_only=True,
+        )
+        stiffness = system.assemble_matrix(blocks, None, None, t_mid, right=turn)
+        if moment_jacobians is not None:  # the moments act at q_m = T_m (...): no turn
+            stiffness = stiffness + system.assemble_matrix(
+                np.zeros_like(blocks), -0.5 * moment_jacobians, None, t_mid
+            )
+        return r, 2.0 * inertia + 2.0 * stiffness
 
     # ------------------------------------------------------------------ monitoring
     def energies(self, q, v, t):
@@ -348,7 +429,7 @@ class AncfProblem:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return ""
         e = self._element_states(q, t)
-        rates = np.ascontiguousarray(self.system.expand_rate(v, t)[self.system.element_dofs])
+        rates = np.ascontiguousarray(self.system.expand_rate(v, t, q)[self.system.element_dofs])
         stretch = np.hypot(e[:, [2, 6]], e[:, [3, 7]])
         speed = np.hypot(rates[:, [0, 4]], rates[:, [1, 5]])
         weakest = np.unravel_index(int(np.argmin(stretch)), stretch.shape)
