@@ -110,7 +110,7 @@ def library(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
     assert result.returncode == 0, result.stderr
     lib = ctypes.CDLL(str(target))
     lib.spring_layout.restype = ctypes.c_char_p
-    lib.spring_create.argtypes = [ctypes.c_void_p] * 18 + [ctypes.POINTER(ctypes.c_void_p)]
+    lib.spring_create.argtypes = [ctypes.c_void_p] * 19 + [ctypes.POINTER(ctypes.c_void_p)]
     lib.spring_run.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int64, ctypes.c_int64]
     lib.spring_run.argtypes += [ctypes.c_void_p] * 7
     lib.spring_destroy.argtypes = [ctypes.c_void_p]
@@ -206,6 +206,7 @@ def run(
         np.ones(n),  # error_scale
         np.zeros(len(names["kernels"]), dtype=np.int64),  # no machine kernels
         np.zeros(1),  # machine_data
+        np.zeros(1),  # frames: no driven clamp
     ]
     handle = ctypes.c_void_p()
     assert lib.spring_create(*(a.ctypes.data for a in arrays), ctypes.byref(handle)) == 0
@@ -249,6 +250,7 @@ def test_the_layout_comes_from_the_x_macros(library: ctypes.CDLL) -> None:
     assert list(names) == [
         *("config", "params", "stats", "integrators", "reasons", "status"),
         *("kernels", "follower", "line", "body", "moment", "servo", "profile", "profile_kinds"),
+        "frame",
     ]
     assert names["integrators"] == ["generalized-alpha", "energy-conserving", "rk4"]
     assert names["status"] == ["ok", "failed"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import REPO, needs_compiler, pulled_beam
 
-from ancf_runtime import DynamicOptions, Joint, Load, Model, Probe, Rotation, System, run_dynamic
+from ancf_runtime import DynamicOptions, Joint, Load, Model, Probe, System, run_dynamic
 from ancf_runtime.core.results import Result
 from ancf_runtime.kernels import compiler as ccompile
 from ancf_runtime.solvers.cengine import binding as cstepper
@@ -174,8 +174,11 @@ def _moment_load() -> System:
     return System(model)
 
 
-def _prescribed_rotation() -> System:
-    return cases.clamped_beam(cases.PAPER, 1.0, 4, rotation=Rotation("constant", 1.0))[0]
+def _callable_rotation() -> System:
+    system, beam = cases.clamped_beam(cases.PAPER, 1.0, 4)
+    model = system.model
+    model.joints[0] = Joint("clamp", beam.start_point, rotation=lambda t: 0.5 * t * t)
+    return System(model)
 
 
 @pytest.mark.parametrize(
@@ -183,7 +186,7 @@ def _prescribed_rotation() -> System:
     [
         (_pin_between_nodes, "generalized-alpha", "linear combination"),
         (_moment_load, "generalized-alpha", "moment loads"),
-        (_prescribed_rotation, "energy-conserving", "prescribed rotation"),
+        (_callable_rotation, "energy-conserving", "angle is a Python callable"),
         (lambda: cases.paper_pendulum()[0], "adaptive-explicit", "has no C stepper"),
     ],
 )
@@ -261,6 +264,7 @@ def test_the_library_layout_names_what_the_binding_uses() -> None:
         *("config", "params", "stats", "integrators", "reasons", "status"),
         *("kernels", "follower", "line", "body", "moment", "servo"),  # the machines
         *("profile", "profile_kinds"),
+        "frame",  # the driven clamps' rotated nodes
     }
     assert all(name for names in layout.values() for name in names)
     assert all(len(set(names)) == len(names) for names in layout.values())
@@ -350,6 +354,8 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
         "profiles.h",
         "stepper_driver.h",
         "stepper_engine.h",
+        "stepper_frames.h",
+        "stepper_frames_model.h",
         "stepper_layout.h",
         "stepper_machines.h",
         "stepper_model.h",

@@ -15,7 +15,7 @@ pair (J the quarter turn), which is how the rheonomic terms are written here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,6 +45,8 @@ class RotatedNodes:
     dofs: np.ndarray  # (k, 2) full dofs of each slope pair (r'_x, r'_y)
     profiles: tuple[Profile, ...]
     joints: tuple[int, ...]
+    #: t -> (angles, rotations, rates) of the last few times asked (a step asks a handful)
+    _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def hits(self, block_dofs: np.ndarray) -> BlockHits:
         """The rotated pairs inside blocks of full dofs (n_blocks, m)."""
@@ -56,22 +58,34 @@ class RotatedNodes:
             nodes.extend([k] * len(b))
         return BlockHits(*(np.array(x, dtype=np.intp) for x in (blocks, locals_, nodes)))
 
+    def _at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        cached = self._cache.get(t)
+        if cached is None:
+            angles = np.array([profile.evaluate(t) for profile in self.profiles], dtype=float)
+            theta, rate, acceleration = angles.T
+            c, s = np.cos(theta), np.sin(theta)
+            rotations = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+            eye = np.eye(2)[None]
+            first = rate[:, None, None] * QUARTER_TURN[None]
+            second = (
+                acceleration[:, None, None] * QUARTER_TURN[None] - (rate**2)[:, None, None] * eye
+            )
+            if len(self._cache) > 8:
+                self._cache.clear()
+            cached = self._cache[t] = (angles, rotations, first, second)
+        return cached
+
     def angles(self, t: float) -> np.ndarray:
         """(k, 3): theta, theta', theta'' of every drive at t."""
-        return np.array([profile.evaluate(t) for profile in self.profiles], dtype=float)
+        return self._at(t)[0]
 
     def rotations(self, t: float) -> np.ndarray:
         """R(theta(t)) of every pair, (k, 2, 2)."""
-        theta = self.angles(t)[:, 0]
-        c, s = np.cos(theta), np.sin(theta)
-        return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+        return self._at(t)[1]
 
     def rates(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """T' T^T and T'' T^T of every pair at t, (k, 2, 2) each."""
-        _, rate, acceleration = self.angles(t).T
-        eye = np.eye(2)[None]
-        first = rate[:, None, None] * QUARTER_TURN[None]
-        second = acceleration[:, None, None] * QUARTER_TURN[None] - (rate**2)[:, None, None] * eye
+        _, _, first, second = self._at(t)
         return first, second
 
     # ------------------------------------------------------------------ vectors

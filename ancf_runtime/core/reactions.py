@@ -88,7 +88,7 @@ def _rotating_inertia(
     vt = frames.to_frame(qd - frames.frame_velocity(qt, t), t)
     turning = frames.frame_acceleration(qt, vt, t)
     mass = system.full_mass if body_mass is None else system.full_mass + body_mass
-    storage = system.mass_at(t)[1]
+    storage = system.assemble_matrix(system.element_mass, t=t)
     if body_mass is not None:
         blocks = system.machines.mass_blocks(q)
         storage = storage + system.assemble_matrix(blocks, t=t)

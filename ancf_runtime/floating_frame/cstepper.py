@@ -90,7 +90,7 @@ class FloatingFrameCStepper(CStepper):
         }
         config = {"elements": 0, "kl": problem.n - 1, "ku": problem.n - 1, "loads": len(loads)}
         # ANCF's layout entries: no per-element kernel inputs, time profiles or machines
-        config.update(extras=0, profile_values=0, **dict.fromkeys(MACHINE_CONFIG, 0))
+        config.update(extras=0, profile_values=0, frames=0, **dict.fromkeys(MACHINE_CONFIG, 0))
         self.start(problem, options, library, config, arrays)
 
     def reason(self) -> str:

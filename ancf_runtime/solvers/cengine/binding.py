@@ -38,6 +38,7 @@ from ..dynamics.stepper import CONTRACTION
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
+from .frames import frame_data
 from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
 from .machines import Packer
 
@@ -88,6 +89,12 @@ class CStepper:
         packer = Packer(system, library.layout)
         point_loads = packer.point_loads()
         machine_config, kernels, machine_data = packer.machines()
+        full_vectors = [system.gravity_force, *(v for v, _ in point_loads)]
+        frames = np.zeros(1)
+        if system.rotating:  # the driven clamps' rotated nodes, their profiles after the rest
+            frames, reduced = frame_data(
+                system, plan.full_map, full_vectors, packer.profile, library.layout["frame"]
+            )
         profiles = packer.profiles()
         extra = extra_rows(system)
         config = {
@@ -98,6 +105,7 @@ class CStepper:
             "extras": extra.shape[1],
             "profile_values": len(profiles),
             **machine_config,
+            "frames": len(system.frames.profiles) if system.rotating else 0,
         }
         gravity = (
             system.reduce(system.gravity_force)
@@ -105,6 +113,10 @@ class CStepper:
             else np.zeros(system.n)
         )
         applied = np.vstack([gravity, *(system.reduce(v) for v, _ in point_loads)])
+        if system.rotating:  # the reduced vectors without the rotated pairs (frame_data)
+            if system.model.gravity == (0.0, 0.0):
+                reduced[0] = np.zeros(system.n)
+            applied = np.vstack(reduced)
         arrays = {
             "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
             "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
@@ -117,7 +129,7 @@ class CStepper:
             "applied": np.ascontiguousarray(applied, dtype=float),
             "profiles": profiles,
         }
-        after = {"kernels": kernels, "machine_data": machine_data}  # after the state in create()
+        after = {"kernels": kernels, "machine_data": machine_data, "frames": frames}
         params = {
             "mass_damping": system.model.mass_damping,
             "gravity_x": system.model.gravity[0],

@@ -7,6 +7,7 @@ describes its own array layout (``layout()``): the binding packs and reads by th
 
 Scope: one element formulation, joints that fix or share nodal coordinates (q = D qbar + P b
 with D a 0/1 map: pins, clamps, revolutes, straight welds and axis-parallel sliders at nodes),
+driven clamps (their rotated nodes, q = T(t) qt, see frames.py),
 gravity, point forces and distributed loads with time profiles, follower loads, Kelvin-Voigt
 and mass-proportional damping, point masses and rigid bodies (see machines.py), and the
 integrators generalized-alpha, energy-conserving and RK4.
@@ -26,12 +27,13 @@ import numpy as np
 from ...core.system import System
 from ...kernels import compiler, stepper_file
 from ..settings import DynamicOptions
-from . import machines
+from . import frames, machines
 
 #: The stepper ABI, defined here only: the C headers take it as -DANCF_STEPPER_ABI.
 #: 3: create() takes the extra per-element inputs; 4: time profiles and the machines
-#: (create() takes profiles, kernels and machine_data; run() returns the dissipated work).
-STEPPER_ABI_VERSION = 4
+#: (create() takes profiles, kernels and machine_data; run() returns the dissipated work);
+#: 5: driven clamps' rotated nodes (create() takes frames, config has frames).
+STEPPER_ABI_VERSION = 5
 #: The hand-written C of the engine (stepper_core.h and the headers it includes).
 CENGINE_DIR = Path(__file__).resolve().parent
 STEPPER_CFLAGS = (*compiler.CFLAGS, f"-DANCF_STEPPER_ABI={STEPPER_ABI_VERSION}")
@@ -84,7 +86,7 @@ def load(source: Path, create_arguments: int) -> Library:
 
 
 @cache
-def _load(source: Path, create_arguments: int = 18) -> Library:
+def _load(source: Path, create_arguments: int = 19) -> Library:
     """Compile (through the kernel cache) and bind a stepper; raises StepperUnavailable, also
     for a library that loads but is not this stepper (a missing symbol, an unreadable layout)."""
     library = _compiled(source)
@@ -161,8 +163,9 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         return None, (
             f"the beams use {len(system.groups)} element formulations; a C stepper holds one"
         )
-    if system.rotating:
-        return None, "a prescribed rotation turns its node with time (no rotated nodes in C yet)"
+    frame_reason = frames.unsupported(system)
+    if frame_reason:
+        return None, frame_reason
     if system.moment_loads:
         return None, "moment loads are not in the C stepper"
     machine_reason = machines.unsupported(system, options.integrator)

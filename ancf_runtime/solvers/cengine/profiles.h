@@ -123,6 +123,35 @@ static double profile_rate(const double *profiles, const double *record, double 
     }
 }
 
+/* The second derivative d2p/dt2 at time t (profiles.py's evaluate()[2]): what a driven
+ * clamp's frame needs (the angular acceleration). */
+static double profile_acceleration(const double *profiles, const double *record, double t)
+{
+    (void)profiles;
+    const double a = record[PROFILE_A], b = record[PROFILE_B];
+    const double c = record[PROFILE_C];
+    const double two_pi = 6.283185307179586;
+    switch ((int)record[PROFILE_KIND]) {
+    case PROFILE_KIND_SPIN_UP: {
+        if (b <= 0.0 || t >= b) {
+            return 0.0;
+        }
+        const double k = two_pi / b;
+        return (a / b) * (1 - cos(k * t));
+    }
+    case PROFILE_KIND_HARMONIC: {
+        const double omega = two_pi * a;
+        return -b * omega * omega * sin(omega * t + c);
+    }
+    case PROFILE_KIND_REST_TO_REST: {
+        const double u = (t - c) / b;
+        return (u <= 0.0 || u >= 1.0) ? 0.0 : a * two_pi / (b * b) * sin(two_pi * u);
+    }
+    default: /* constant, ramp, table (piecewise linear), none */
+        return 0.0;
+    }
+}
+
 /* The value of profile number `index` (its record in the profiles array). */
 static double profile_at(const double *profiles, int64_t index, double t)
 {

@@ -16,9 +16,10 @@
  *                                      the integrator, reason and status codes (stepper_layout.h)
  *   int  <prefix>create(config, params, map, offset, length, youngs_modulus, area,
  *                       second_moment, extra, mass, applied, profiles, q0, v0, mode,
- *                       error_scale, kernels, machine_data, &handle)
+ *                       error_scale, kernels, machine_data, frames, &handle)
  *                                      extra: elements x config[extras] (stepper_model.h);
- *                                      kernels, machine_data: stepper_machines.h
+ *                                      kernels, machine_data: stepper_machines.h;
+ *                                      frames: stepper_frames.h (driven clamps)
  *   int  <prefix>run(handle, t_stop, max_steps, max_out, filled, t_out, q_out, v_out,
  *                    work_out, dissipated_out, stats)
  *   void <prefix>state(handle, q, v)    the last accepted state
@@ -48,7 +49,8 @@ static int stepper_create(const int64_t *config, const double *params, const int
                           const double *element_mass, const double *applied,
                           const double *profiles, const double *q0, const double *v0,
                           const double *mode, const double *error_scale,
-                          const int64_t *kernels, const double *machine_data, void **handle)
+                          const int64_t *kernels, const double *machine_data,
+                          const double *frames, void **handle)
 {
     *handle = NULL;
     Stepper *s = stepper_allocate(config, params);
@@ -58,7 +60,7 @@ static int stepper_create(const int64_t *config, const double *params, const int
     int singular = 0;
     s->model = model_create(s, config, params, map, offset, length, youngs_modulus, area,
                             second_moment, extra, element_mass, applied, profiles, kernels,
-                            machine_data, &singular);
+                            machine_data, frames, &singular);
     const int code = !s->model ? 1 : singular ? 2 : 0;
     s->stats[STAT_FACTORIZATIONS] += 1.0; /* the mass matrix */
     return stepper_begin(s, code, q0, v0, mode, error_scale, handle);
@@ -72,11 +74,11 @@ int ANCF_EXPORT(create)(const int64_t *config, const double *params, const int64
                         const double *element_mass, const double *applied,
                         const double *profiles, const double *q0, const double *v0,
                         const double *mode, const double *error_scale, const int64_t *kernels,
-                        const double *machine_data, void **handle)
+                        const double *machine_data, const double *frames, void **handle)
 {
     return stepper_create(config, params, map, offset, length, youngs_modulus, area,
                           second_moment, extra, element_mass, applied, profiles, q0, v0, mode,
-                          error_scale, kernels, machine_data, handle);
+                          error_scale, kernels, machine_data, frames, handle);
 }
 
 #endif /* ANCF_STEPPER_CORE_H */

@@ -40,7 +40,8 @@
     NEXT(RIGID, "rigid")                    /* 1: a body's inertia depends on q */          \
     NEXT(MIDPOINT_WORK, "midpoint_work")    /* 1: damping work at the step midpoint */      \
     NEXT(MOMENTS, "moments")                /* moments of torque motors */                  \
-    NEXT(SERVOS, "servos")                  /* servos (on the ground or between points) */
+    NEXT(SERVOS, "servos")                  /* servos (on the ground or between points) */ \
+    NEXT(FRAMES, "frames")                  /* rotated nodes of driven clamps (frames.h) */
 
 /* Real parameters, in the order of the create() array. */
 #define ANCF_PARAMS(FIRST, NEXT)                                                            \
@@ -183,6 +184,14 @@
     NEXT(STIFFNESS, "stiffness") NEXT(DAMPING, "damping") NEXT(REFERENCE, "reference")      \
     NEXT(PROFILE, "profile")
 
+/* A rotated node of a driven clamp (stepper_frames.h): the profile of its angle, the reduced
+ * rows of its two slope coordinates w (-1: fixed), and the elements holding the node with the
+ * local index of the pair's first coordinate (2 or 6; element_b -1: only one element). */
+#define ANCF_FRAME(FIRST, NEXT)                                                             \
+    FIRST(PROFILE, "profile") NEXT(ROW_X, "row_x") NEXT(ROW_Y, "row_y")                     \
+    NEXT(ELEMENT_A, "element_a") NEXT(LOCAL_A, "local_a") NEXT(ELEMENT_B, "element_b")      \
+    NEXT(LOCAL_B, "local_b")
+
 /* A time profile's record in the profiles array (profiles.h); a table's points follow the
  * records, its record holds their offset and count. */
 #define ANCF_PROFILE(FIRST, NEXT)                                                           \
@@ -225,6 +234,7 @@ enum status { ANCF_STATUS(ANCF_STATUS_ENUMERATOR, ANCF_STATUS_ENUMERATOR) STATUS
 #define ANCF_MOMENT_ENUMERATOR(NAME, STRING) MOMENT_##NAME,
 #define ANCF_SERVO_ENUMERATOR(NAME, STRING) SERVO_##NAME,
 #define ANCF_PROFILE_ENUMERATOR(NAME, STRING) PROFILE_##NAME,
+#define ANCF_FRAME_ENUMERATOR(NAME, STRING) FRAME_##NAME,
 #define ANCF_PROFILE_KIND_ENUMERATOR(NAME, STRING) PROFILE_KIND_##NAME,
 
 enum kernel_index { ANCF_KERNELS(ANCF_KERNEL_ENUMERATOR, ANCF_KERNEL_ENUMERATOR) KERNEL_COUNT };
@@ -236,6 +246,7 @@ enum body_field { ANCF_BODY(ANCF_BODY_ENUMERATOR, ANCF_BODY_ENUMERATOR) BODY_REC
 enum moment_field { ANCF_MOMENT(ANCF_MOMENT_ENUMERATOR, ANCF_MOMENT_ENUMERATOR) MOMENT_RECORD };
 enum servo_field { ANCF_SERVO(ANCF_SERVO_ENUMERATOR, ANCF_SERVO_ENUMERATOR) SERVO_RECORD };
 enum profile_field { ANCF_PROFILE(ANCF_PROFILE_ENUMERATOR, ANCF_PROFILE_ENUMERATOR) PROFILE_RECORD };
+enum frame_field { ANCF_FRAME(ANCF_FRAME_ENUMERATOR, ANCF_FRAME_ENUMERATOR) FRAME_RECORD };
 enum profile_kind {
     ANCF_PROFILE_KINDS(ANCF_PROFILE_KIND_ENUMERATOR, ANCF_PROFILE_KIND_ENUMERATOR)
         PROFILE_KIND_COUNT
@@ -261,6 +272,7 @@ static const char LAYOUT[] =
     ";moment" ANCF_MOMENT(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";servo" ANCF_SERVO(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
     ";profile" ANCF_PROFILE(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
-    ";profile_kinds" ANCF_PROFILE_KINDS(ANCF_FIRST_NAME, ANCF_NEXT_NAME);
+    ";profile_kinds" ANCF_PROFILE_KINDS(ANCF_FIRST_NAME, ANCF_NEXT_NAME)
+    ";frame" ANCF_FRAME(ANCF_FIRST_NAME, ANCF_NEXT_NAME);
 
 #endif /* ANCF_STEPPER_LAYOUT_H */

@@ -365,11 +365,11 @@ static int machines_factor_mass(Stepper *s, const double *x)
 {
     const Model *m = s->model;
     Machines *ms = m->machines;
-    if (ms->total_valid && !ms->rigid) {
+    if (ms->total_valid && !ms->rigid && !m->frames) {
         return 0;
     }
-    const int64_t band = s->band.ldab * s->n;
-    memcpy(ms->total_mass, m->mass, (size_t)band * sizeof(double));
+    const int64_t band = s->band.ldab * s->n; /* the beams' mass: at t with driven clamps */
+    memcpy(ms->total_mass, m->frames ? m->frames->mass : m->mass, (size_t)band * sizeof(double));
     for (int64_t k = 0; k < ms->bodies; ++k) {
         const double *record = ms->body_data + k * BODY_RECORD;
         const int64_t element = (int64_t)record[BODY_ELEMENT];

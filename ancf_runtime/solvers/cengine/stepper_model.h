@@ -15,6 +15,8 @@
  * Coordinates: the reduced state x gives element coordinate d of element k as
  *   e[k][d] = (map[k][d] >= 0 ? x[map[k][d]] : 0) + offset[k][d],
  * that is q = D qbar + P b with D a 0/1 map (joints that fix or share nodal coordinates).
+ * Driven clamps' nodes then turn with their drives, e = T(t) e_t (stepper_frames.h); without
+ * one (frames NULL) every loop here is the one of a model without them.
  */
 #ifndef ANCF_STEPPER_MODEL_H
 #define ANCF_STEPPER_MODEL_H
@@ -30,6 +32,8 @@
 
 #define N_DOF 8
 #define BLOCK 32 /* elements per kernel call */
+
+#include "stepper_frames.h"
 
 struct Machines; /* stepper_machines.h: damping, bodies, follower and distributed loads */
 
@@ -62,6 +66,8 @@ struct Model {
     double *energy0, *energy1; /* element strain energies at q0 and at the candidate q1 */
     double *energy_scratch;    /* ne element energies of the monitor */
     double *elastic, *applied, *power0, *power1; /* scratch vectors of n */
+    Frames *frames;  /* the driven clamps' rotated nodes; NULL: none */
+    double t_energy1; /* the time of energy1 (the energy-conserving candidate) */
 };
 
 /* ------------------------------------------------------------------------------------------ */
@@ -134,32 +140,50 @@ static void scatter(const Stepper *s, const int64_t *rows, const double *values,
     }
 }
 
-/* Reduced elastic force at x into f; with a matrix, its stiffness is added there. */
-static void elastic_force(const Stepper *s, const double *x, double *f, double *matrix)
+/* Reduced elastic force at x (time t) into f; with a matrix, its stiffness is added there. */
+static void elastic_force(const Stepper *s, const double *x, double t, double *f,
+                          double *matrix)
 {
     const Model *m = s->model;
+    Frames *fr = m->frames;
     double e[BLOCK * N_DOF], force[BLOCK * N_DOF], jacobian[BLOCK * N_DOF * N_DOF];
     memset(f, 0, (size_t)s->n * sizeof(double));
+    if (fr) {
+        frames_at(fr, m->profiles, t);
+    }
     for (int64_t first = 0; first < m->ne; first += BLOCK) {
         const int64_t count = min64(BLOCK, m->ne - first);
         gather(m, first, count, x, e);
+        if (fr) {
+            frames_turn(fr, first, count, e);
+        }
         element_force(count, e, m->length + first, m->youngs_modulus + first, m->area + first,
                       m->second_moment + first, m->extra + first * m->extras, force,
                       matrix ? jacobian : NULL);
         for (int64_t b = 0; b < count; ++b) {
+            if (fr) {
+                frames_project(fr, first + b, force + b * N_DOF,
+                               matrix ? jacobian + b * N_DOF * N_DOF : NULL);
+            }
             scatter(s, m->map + (first + b) * N_DOF, force + b * N_DOF,
                     jacobian + b * N_DOF * N_DOF, 1.0, f, matrix);
         }
     }
 }
 
-/* Strain energy (axial + bending) of every element at x into out[ne]. */
-static void element_energies(const Model *m, const double *x, double *out)
+/* Strain energy (axial + bending) of every element at x (time t) into out[ne]. */
+static void element_energies(const Model *m, const double *x, double t, double *out)
 {
     double e[BLOCK * N_DOF], energy[BLOCK * 2];
+    if (m->frames) {
+        frames_at(m->frames, m->profiles, t);
+    }
     for (int64_t first = 0; first < m->ne; first += BLOCK) {
         const int64_t count = min64(BLOCK, m->ne - first);
         gather(m, first, count, x, e);
+        if (m->frames) {
+            frames_turn(m->frames, first, count, e);
+        }
         element_energy(count, e, m->length + first, m->youngs_modulus + first, m->area + first,
                        m->second_moment + first, m->extra + first * m->extras, energy);
         for (int64_t b = 0; b < count; ++b) {
@@ -184,6 +208,9 @@ static void applied_force(const Stepper *s, double t, int with_gravity, double *
             out[i] = out[i] + factor * vector[i];
         }
     }
+    if (m->frames) { /* the applied vectors' slope pairs at the rotated nodes */
+        frames_applied(m->frames, m->profiles, m->loads, t, with_gravity ? 1.0 : 0.0, out);
+    }
 }
 
 /* f(x, t) = elastic - applied; with a matrix, df/dx is added to it. */
@@ -194,7 +221,7 @@ static void force(Stepper *s, const double *x, double t, double *f, double *matr
     if (matrix) {
         s->stats[STAT_JACOBIAN_EVALUATIONS] += 1.0;
     }
-    elastic_force(s, x, m->elastic, matrix);
+    elastic_force(s, x, t, m->elastic, matrix);
     applied_force(s, t, 1, m->applied);
     for (int64_t i = 0; i < s->n; ++i) {
         f[i] = m->elastic[i] - m->applied[i];
@@ -204,6 +231,8 @@ static void force(Stepper *s, const double *x, double t, double *f, double *matr
     }
 }
 
+#include "stepper_frames_model.h"
+
 /* ------------------------------------------------------------------------------------------ */
 /* the problem interface */
 
@@ -212,13 +241,23 @@ static void force(Stepper *s, const double *x, double t, double *f, double *matr
 static void model_residual(Stepper *s, const double *q, const double *v, const double *a,
                            double t, const double *coefficients, double *r, double *matrix)
 {
-    if (coefficients) {
+    Frames *fr = s->model->frames;
+    if (coefficients && fr) {
+        frames_scaled_mass(s, t, coefficients[0], matrix);
+    } else if (coefficients) {
         scaled_mass(s, coefficients[0], matrix);
     }
     force(s, q, t, s->f, coefficients ? matrix : NULL);
-    model_mass_times(s, a, s->mv);
+    if (fr) {
+        frames_mass_times(s, t, a, s->mv);
+    } else {
+        model_mass_times(s, a, s->mv);
+    }
     for (int64_t i = 0; i < s->n; ++i) {
         r[i] = s->mv[i] + s->f[i];
+    }
+    if (fr) { /* the inertia of the turning frames */
+        frames_force(s, q, v, t, coefficients, r, coefficients ? matrix : NULL);
     }
     if (s->model->machines) {
         machines_dynamic(s, q, v, a, t, coefficients, 1.0, r, coefficients ? matrix : NULL);
@@ -234,6 +273,10 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
     if (m->machines) { /* F(q, v, 0), and M + M_b(q) with bodies */
         machines_dynamic(s, q, v, m->machines->zero, t, NULL, 1.0, out, NULL);
     }
+    if (m->frames) { /* the frames' inertia, and the mass at t */
+        frames_force(s, q, v, t, NULL, out, NULL);
+        frames_mass(s, t);
+    }
     if (m->machines && m->machines->bodies > 0) {
         const Machines *ms = m->machines;
         if (machines_factor_mass(s, q) != 0) {
@@ -243,6 +286,15 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
             return;
         }
         band_solve(&s->band, ms->total_lu, ms->total_pivots, ms->total_upper, out);
+    } else if (m->frames) {
+        Frames *fr = m->frames;
+        if (frames_mass_lu(s, t) != 0) {
+            for (int64_t i = 0; i < s->n; ++i) {
+                out[i] = NAN;
+            }
+            return;
+        }
+        band_solve(&s->band, fr->mass_lu, fr->mass_pivots, fr->mass_upper, out);
     } else {
         band_solve(&s->band, m->mass_lu, m->mass_pivots, m->mass_upper, out);
     }
@@ -262,6 +314,10 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
                                   double *matrix)
 {
     Model *m = s->model;
+    if (m->frames) {
+        frames_energy_residual(s, q0, v0, q1, t, h, r, matrix);
+        return;
+    }
     const int64_t n = s->n;
     double e0[BLOCK * N_DOF], e1[BLOCK * N_DOF], mid[BLOCK * N_DOF];
     double g_mid[BLOCK * N_DOF], g1[BLOCK * N_DOF], h_mid[BLOCK * N_DOF * N_DOF];
@@ -361,20 +417,20 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
  * EnergyConserving.accept). */
 static void model_accept_energy(Stepper *s)
 {
-    element_energies(s->model, s->q, s->model->energy0);
+    element_energies(s->model, s->q, s->model->t_energy1, s->model->energy0);
 }
 
 /* Kinetic energy, potential (elastic + gravity) and elastic energy of (q, v). The gravity
  * potential -G . q differs from the Python loop's by a constant, which no test of the monitor
- * sees (it compares energies with their start). */
+ * sees (it compares energies with their start). With driven clamps the monitor does not watch
+ * the energy (the drive does work), and the kinetic energy here leaves out the frames. */
 static void model_energies(Stepper *s, const double *q, const double *v, double t,
                            double *kinetic, double *potential, double *elastic)
 {
-    (void)t;
     Model *m = s->model;
     model_mass_times(s, v, s->mv);
     *kinetic = 0.5 * dot(v, s->mv, s->n);
-    element_energies(m, q, m->energy_scratch);
+    element_energies(m, q, t, m->energy_scratch);
     double strain = 0.0;
     for (int64_t k = 0; k < m->ne; ++k) {
         strain += m->energy_scratch[k];
@@ -464,6 +520,7 @@ static void model_destroy(Model *m)
     free(m->map);
     free(m->mass_pivots);
     machines_destroy(m->machines);
+    frames_destroy(m->frames);
     free(m);
 }
 
@@ -483,7 +540,7 @@ static Model *model_create(const Stepper *s, const int64_t *config, const double
                            const double *second_moment, const double *extra,
                            const double *element_mass, const double *applied,
                            const double *profiles, const int64_t *kernels,
-                           const double *machine_data, int *singular)
+                           const double *machine_data, const double *frames, int *singular)
 {
     const int64_t ne = config[CONFIG_ELEMENTS], loads = config[CONFIG_LOADS];
     const int64_t extras = config[CONFIG_EXTRAS];
@@ -526,6 +583,13 @@ static Model *model_create(const Stepper *s, const int64_t *config, const double
         return NULL;
     }
     memcpy(m->map, map, (size_t)blocks * sizeof(int64_t));
+    if (config[CONFIG_FRAMES] > 0) {
+        m->frames = frames_create(s, config[CONFIG_FRAMES], ne, loads, frames);
+        if (!m->frames) {
+            model_destroy(m);
+            return NULL;
+        }
+    }
     if (config[CONFIG_MACHINES]) {
         m->machines = machines_create(s, config, params, kernels, machine_data);
         if (!m->machines) {
@@ -553,7 +617,8 @@ static Model *model_create(const Stepper *s, const int64_t *config, const double
 /* The element energies at the start state q0 (for the energy-conserving scheme). */
 static void model_start_energy(Stepper *s, const double *q0)
 {
-    element_energies(s->model, q0, s->model->energy0);
+    s->model->t_energy1 = s->stats[STAT_T]; /* t0: the start's time, set before */
+    element_energies(s->model, q0, s->stats[STAT_T], s->model->energy0);
 }
 
 #endif /* ANCF_STEPPER_MODEL_H */
