@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import needs_compiler
 
 from ancf_runtime import Beam, DynamicOptions, Joint, Model, Probe, Rotation, System, run_dynamic
 from ancf_runtime.core.damping import Damping
@@ -18,6 +19,7 @@ from ancf_runtime.core.errors import ModelError
 from ancf_runtime.core.model import Point
 from ancf_runtime.core.profiles import Constant
 from ancf_runtime.core.results import SolverStats
+from ancf_runtime.solvers.cengine import library
 from ancf_runtime.solvers.dynamics.machines import ancf_problem
 from benchmarks import cases
 from benchmarks.cases import PAPER
@@ -192,3 +194,44 @@ def test_a_spinning_beam_pulls_its_root_with_the_centripetal_force(stretch: bool
         np.testing.assert_allclose(result.probes["root"][late, 0], centripetal, rtol=5e-2)
     else:
         np.testing.assert_allclose(stretch_root, 1.0, rtol=0, atol=1e-14)
+
+
+@needs_compiler
+@pytest.mark.parametrize("stretch", [True, False])
+@pytest.mark.parametrize("integrator", ["generalized-alpha", "energy-conserving", "rk4"])
+def test_the_c_engine_turns_driven_nodes_as_the_python_loop(stretch: bool, integrator: str):
+    """A spin-up under gravity (theta', theta'' and the gravity on the turning pair all
+    nonzero): the C stepper equals the Python loop to 1e-12 (measured 2e-14 .. 7e-13 of
+    |q| ~ 1 over 500 steps, with the same Newton iterations)."""
+    system = driven(stretch, Rotation("spin-up", 3.0, 0.5))
+    model = system.model
+    model.gravity = (0.0, -9.81)
+    system = System(model)
+    h, end = (1e-5, 0.02) if integrator == "rk4" else (1e-3, 0.5)
+    options = {"integrator": integrator, "time_step": h, "end_time": end, "adaptive": False}
+    assert library.unsupported_reason(system, DynamicOptions(**options)) == ""
+    c = run_dynamic(system, DynamicOptions(engine="c", **options))
+    python = run_dynamic(system, DynamicOptions(engine="python", **options))
+    assert c.ok and python.ok and c.extra["engine"] == "c"
+    assert np.abs(c.q - python.q).max() < 1e-12 * np.abs(python.q).max()
+    # rates carry more round-off: the energy-conserving v1 = 2 (q1 - q0)/h - v0 multiplies
+    # q's by 2/h = 2000, RK4's accelerations hold that of the axial forces (EA = 5e8 N);
+    # measured 3e-10 and 1e-9 of max |q'|
+    assert np.abs(c.qd - python.qd).max() < 1e-8 * np.abs(python.qd).max()
+    assert c.stats.newton_iterations == python.stats.newton_iterations
+    root = np.hypot(c.q[:, 2], c.q[:, 3])
+    assert (np.ptp(root) > 1e-9) if stretch else np.allclose(root, 1.0, rtol=0, atol=1e-15)
+
+
+@needs_compiler
+def test_the_flexible_slider_crank_runs_in_c_as_in_the_python_loop() -> None:
+    """scenes/flexible_slider_crank.toml to 0.1 s (the spin-up to 100 rad/s, past the first
+    dead centre) in the C engine equals the Python loop (measured 7e-14 m over 0.3 s)."""
+    scene, system = cases.scene_system("flexible_slider_crank", "solver.end_time=0.1")
+    c = run_dynamic(system, replace(scene.dynamic, engine="c"), scene.probes)
+    python = run_dynamic(system, replace(scene.dynamic, engine="python"), scene.probes)
+    assert c.ok and python.ok and c.extra["engine"] == "c"
+    assert np.abs(c.q - python.q).max() < 1e-12
+    reaction = python.reactions["joint0"]
+    assert np.abs(c.reactions["joint0"] - reaction).max() < 1e-8 * np.abs(reaction).max()
+    assert np.abs(python.probes["rod_midspan"][:, 1]).max() > 1e-5  # the rod does bend
