@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ancf_runtime import Probe, Rotation
+from ancf_runtime import Joint, Probe, Rotation, System
 
 from .. import REPO_ROOT
 from ..cases import (
@@ -140,33 +140,41 @@ def section_findings(ctx: Context) -> Section:
     ec = simulate(driven, replace(EC, time_step=2e-3), 0.1, ())
     ga = simulate(driven, replace(GA, time_step=2e-3), 0.1, ())
     sec.say(
-        "2. **energy-conserving + a prescribed rotation fails at the first step.** Reproduction: KANE beam, 10 "
-        "elements, no gravity, clamp with `Rotation('constant', 1.0)`, `DynamicOptions(integrator='energy-conserving', "
-        f"time_step=2e-3, end_time=0.1)`. It ends with status {ec.status} at t = {sec.value('EC driven: last t', ec.t[-1], 's')} after "
-        f"{sec.value('EC driven: rejected steps', ec.stats.rejected_steps)} rejections, while generalized-alpha completes "
-        f"(status {ga.status}, {sec.value('GA driven: steps', ga.stats.steps)} steps). The cause is in "
-        "`EnergyConserving.residual_and_matrix`: it corrects the midpoint force with U(q1, t + h) - U(q0, t) - "
-        "grad U . dq, and with time-dependent constraints U changes through P b(t) even for dq = 0. The "
-        "correction divided by dq^T M dq is then O(1/h), and the Newton matrix does not contain it. A driven "
-        "system does not conserve energy anyway, so the scheme should refuse such models with a clear "
-        "message, or evaluate both energies at the same b(t_mid)."
+        "2. **energy-conserving + a prescribed rotation failed at the first step** (fixed). Reproduction: "
+        "KANE beam, 10 elements, no gravity, clamp with `Rotation('constant', 1.0)`, "
+        "`DynamicOptions(integrator='energy-conserving', time_step=2e-3, end_time=0.1)`. It ended with status "
+        "failed at t = 7.8e-06 s after 13 rejections: the discrete gradient compared U(q1, t + h) with "
+        "U(q0, t) in reduced coordinates, so the moving clamp broke Newton. With the driven node in the "
+        "drive's frame (section 5.2) the step is written at the midpoint frame with an exact matrix: it now "
+        f"ends with status {ec.status} at t = {sec.value('EC driven: last t', ec.t[-1], 's')} after "
+        f"{sec.value('EC driven: rejected steps', ec.stats.rejected_steps)} rejections (generalized-alpha: "
+        f"status {ga.status}, {sec.value('GA driven: steps', ga.stats.steps)} steps)."
     )
     stretch = {}
-    for rotation in (None, Rotation("constant", 0.0)):
+    for key, rotation, free in (
+        ("plain", None, True),
+        ("driven", Rotation("constant", 0.0), True),
+        ("rigid", Rotation("constant", 0.0), False),
+    ):
         system, beam = clamped_beam(
             KANE, KANE_LENGTH, 10, rotation=rotation, gravity=(GRAVITY, 0.0)
         )
+        if rotation is not None:
+            model = system.model
+            model.joints[0] = Joint("clamp", beam.start_point, rotation=rotation, stretch=free)
+            system = System(model)
         _, tip = static_tip(system, beam, load_steps=1)
         exact = hanging_stretch(KANE.mass_per_length, GRAVITY, KANE_LENGTH, KANE.axial_stiffness)
-        stretch[rotation is None] = (tip[0] - KANE_LENGTH) / exact - 1
+        stretch[key] = (tip[0] - KANE_LENGTH) / exact - 1
     sec.say(
-        "3. **A driven clamp fixes the root stretch.** With a Rotation the clamp prescribes the whole slope "
-        "r'(0) = R(theta) t0, so the axial strain at the root is held at 0. A KANE beam (10 elements) hanging "
-        "along its axis under gravity stretches "
-        f"{sec.value('driven clamp: axial stretch too small by', -100 * stretch[False], '%')} too little against rho A g L^2 / 2EA with "
-        f"`Rotation('constant', 0.0)`, against a relative error of {sec.value('static clamp: axial stretch error', stretch[True])} with the "
-        "ordinary clamp. The error is O(element length). system.py documents it, but it is a modeling error "
-        "for rotating beams, whose root carries the largest tension."
+        "3. **A driven clamp fixed the root stretch** (fixed: it now stretches unless the scene asks "
+        "`stretch = false`). A driven clamp prescribed the whole slope r'(0) = R(theta) t0, so the axial "
+        "strain at the root was held at 0. A KANE beam (10 elements) hanging along its axis under gravity, "
+        "against rho A g L^2 / 2EA: the relative error of its stretch is "
+        f"{sec.value('driven clamp: axial stretch error', stretch['driven'])} with `Rotation('constant', 0.0)`, "
+        f"{sec.value('static clamp: axial stretch error', stretch['plain'])} with the ordinary clamp, and "
+        f"{sec.value('stretch = false: axial stretch error', stretch['rigid'])} with `stretch = false` "
+        "(the old behaviour, an error of O(element length))."
     )
     system, _ = paper_pendulum()
     sliver = simulate(system, replace(GA, time_step=1e-5), 1.0, (), sample=1e-2)

@@ -206,8 +206,8 @@ def _mechanisms(section: Section) -> None:
         f"{section.value('stiff slider-crank error', error, 'm', 2)} over the first 0.1 s "
         f"(past a dead centre, theta = {theta[-1]:.3g} rad). The steel rod of the scene bends by "
         f"up to {section.value('rod midspan deflection', deflection, 'm', 3)} at its middle "
-        f"during 0.3 s ({flexible.extra['engine']} loop: a driven clamp makes the constraints "
-        "time-dependent)."
+        f"during 0.3 s (engine: {flexible.extra['engine']}; the driven crank's node turns with "
+        "its drive, section 5.2)."
     )
     torque, tip = 0.5, 0.2
     model = Model()

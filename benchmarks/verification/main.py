@@ -23,6 +23,7 @@ import numpy as np
 from .. import REPO_ROOT
 from ..machine import git_state
 from .convergence import section_elastica, section_locking, section_modes, section_rollup
+from .driven import section_driven
 from .failures import section_failure, section_findings
 from .hard_cases import section_hard
 from .machines import section_machines
@@ -46,6 +47,7 @@ SECTIONS: dict[str, Callable[[Context], Section]] = {
     "whirl": section_whirling,
     "failure": section_failure,
     "machines": section_machines,
+    "driven": section_driven,
     "stability": section_stability,
     "paths": section_paths,
     "curved": section_curved,
@@ -56,6 +58,7 @@ COST_ORDER = (
     "hard",
     "energy",
     "machines",
+    "driven",
     "paths",
     "spin",
     "order",
@@ -121,6 +124,15 @@ def header(
     )
 
 
+def _number(heading: str) -> tuple[int, ...]:
+    """(5, 2) of '### 5.2 ...', (6,) of '## 6. ...'; (99,) for an unnumbered heading."""
+    word = heading.split()[1].rstrip(".") if len(heading.split()) > 1 else ""
+    try:
+        return tuple(int(x) for x in word.split("."))
+    except ValueError:
+        return (99,)
+
+
 def splice(text: str, sections: dict[str, Section]) -> str:
     """The report text with these sections replaced (a section runs from its ### heading to the
     next ## or ### heading), or added before the findings with their part title."""
@@ -144,6 +156,13 @@ def splice(text: str, sections: dict[str, Section]) -> str:
             continue
         anchor = PART_TITLES["findings"]
         where = lines.index(anchor) if anchor in lines else len(lines)
+        number = _number(heading)
+        later = [
+            i
+            for i, line in enumerate(lines)
+            if line.startswith(("## ", "### ")) and number < _number(line) < (99,)
+        ]
+        where = min([where, *later])
         part = [PART_TITLES[key], ""] if key in PART_TITLES else []
         lines[where:where] = [*part, *body]
     return "\n".join(lines)

@@ -137,18 +137,29 @@ def section_spin_up(ctx: Context) -> Section:
         f"at h = {fmt(steps[-1])} s"
     )
     if len(steps) > 1:
+        coarse = excess[(speeds[0], steps[0])]
         text += (
-            f", but it is {sec.value('spin-up: u1 excess at h = 2 ms in %', 100 * excess[(speeds[0], steps[0])], '%')} too large at "
-            f"h = {fmt(steps[0])} s. That is the chord error of section 3.1, which the column 'chord error / bar' predicts"
+            f", and to {sec.value('spin-up: u1 / bar - 1 at h = 2 ms', coarse)} at h = {fmt(steps[0])} s. "
+            "The root stretches (the driven clamp holds the slope's direction only): when it prescribed "
+            "the whole slope, u1 came out 33 % too large at h = 2 ms, the size of the chord error of section "
+            "3.1 that the column 'chord error / bar' gives"
         )
     sec.say(text + ".")
-    verdict = "cannot" if failed.status == "failed" else "can (this time)"
-    sec.say(
-        f"**The energy-conserving scheme {verdict} run a prescribed rotation.** Its run ends with status {failed.status}: "
-        f"'{failed.message}' (w = {fmt(speeds[-1])} rad/s, h = 2 ms, max_step_cuts 4, end_time 1 s). Its discrete gradient compares "
-        "U(q_n+1, t_n+1) with U(q_n, t_n); the moving clamp changes the strain energy even for dq = 0, and the "
-        "correction term divides that change by dq^T M dq = O(h^2). See the findings below."
-    )
+    if failed.status == "failed":
+        sec.say(
+            "**The energy-conserving scheme cannot run a prescribed rotation.** Its run ends with status "
+            f"failed: '{failed.message}' (w = {fmt(speeds[-1])} rad/s, h = 2 ms, max_step_cuts 4, end_time "
+            "1 s)."
+        )
+    else:
+        sec.say(
+            "**The energy-conserving scheme runs the prescribed rotation** (w = "
+            f"{fmt(speeds[-1])} rad/s, h = 2 ms, max_step_cuts 4, end_time 1 s): status {failed.status}, "
+            f"{failed.stats.steps} steps, {failed.stats.rejected_steps} rejected. It used to fail at the first "
+            "steps, when its discrete gradient compared U(q_n+1, t_n+1) with U(q_n, t_n) in reduced "
+            "coordinates; the driven node in the drive's frame (section 5.2) writes the step at the "
+            "midpoint frame with an exact matrix."
+        )
     return sec
 
 
