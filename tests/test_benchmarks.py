@@ -15,6 +15,7 @@ COMMANDS = [
     "floating_frame_report",
     "bench_kernels",
     "bench_stepper",
+    "bench_moments",
     "sweep_plot",
     "formulations",
     "hard_cases",

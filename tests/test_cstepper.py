@@ -167,13 +167,6 @@ def _pin_between_nodes() -> System:
     return cases.paper_pendulum(settings=[cases.setting("joints[0].at", "arm@0.3")])[0]
 
 
-def _moment_load() -> System:
-    system, _ = cases.paper_pendulum()
-    model = system.model
-    model.add_load(Load("moment", model.beams[0].end_point, 1.0))
-    return System(model)
-
-
 def _prescribed_rotation() -> System:
     return cases.clamped_beam(cases.PAPER, 1.0, 4, rotation=Rotation("constant", 1.0))[0]
 
@@ -182,7 +175,6 @@ def _prescribed_rotation() -> System:
     ("build", "integrator", "reason"),
     [
         (_pin_between_nodes, "generalized-alpha", "linear combination"),
-        (_moment_load, "generalized-alpha", "moment loads"),
         (_prescribed_rotation, "energy-conserving", "prescribed rotation"),
         (lambda: cases.paper_pendulum()[0], "adaptive-explicit", "has no C stepper"),
     ],

@@ -204,9 +204,9 @@ class System:
         """Assembly map from element (and moment-load) blocks, and the 16 x 16 blocks of
         machines between two elements, to reduced matrix storage."""
         self.moment_loads = [ld for ld in self.model.loads if ld.type == "moment"]
-        self._moment_locations = [self.locate(ld.at) for ld in self.moment_loads]
+        self.moment_locations = [self.locate(ld.at) for ld in self.moment_loads]
         block_dofs = [self.element_dofs] + [
-            self.element_dofs[[loc.element]] for loc in self._moment_locations
+            self.element_dofs[[loc.element]] for loc in self.moment_locations
         ]
         self.block_dofs = np.concatenate(block_dofs) if len(block_dofs) > 1 else self.element_dofs
         self.pair_dofs = None if self.machines is None else self.machines.pair_dofs
@@ -317,9 +317,9 @@ class System:
                 (load, self.scatter(out, self.element_dofs[[location.element]]))
             )
         self._moment_elements = np.array(
-            [loc.element for loc in self._moment_locations], dtype=np.intp
+            [loc.element for loc in self.moment_locations], dtype=np.intp
         )
-        self._moment_positions = np.array([loc.position for loc in self._moment_locations])
+        self._moment_positions = np.array([loc.position for loc in self.moment_locations])
         self._moment_values = np.array([ld.value for ld in self.moment_loads], dtype=float)
 
     def load_factors(self, t: float) -> np.ndarray:

@@ -7,9 +7,9 @@ describes its own array layout (``layout()``): the binding packs and reads by th
 
 Scope: one element formulation, joints that fix or share nodal coordinates (q = D qbar + P b
 with D a 0/1 map: pins, clamps, revolutes, straight welds and axis-parallel sliders at nodes),
-gravity, point forces and distributed loads with time profiles, follower loads, Kelvin-Voigt
-and mass-proportional damping, point masses and rigid bodies (see machines.py), and the
-integrators generalized-alpha, energy-conserving and RK4.
+gravity, point forces, moments and distributed loads with time profiles, follower loads,
+Kelvin-Voigt and mass-proportional damping, point masses and rigid bodies, motors and servos
+(see machines.py), and the integrators generalized-alpha, energy-conserving and RK4.
 Other models run in the Python loop; :func:`unsupported_reason` names the reason.
 """
 
@@ -163,8 +163,6 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         )
     if system.time_dependent:
         return None, "a prescribed rotation makes the constraints time-dependent"
-    if system.moment_loads:
-        return None, "moment loads are not in the C stepper"
     machine_reason = machines.unsupported(system, options.integrator)
     if machine_reason:
         return None, machine_reason

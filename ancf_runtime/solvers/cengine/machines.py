@@ -1,8 +1,10 @@
 """The C engine's share of the machines: which qualify, and their arrays for create().
 
 Point loads (forces and global distributed loads) carry a time profile each (profiles.h);
-damping, bodies, follower and local distributed loads, torque motors and servos are records
-in machine_data with the addresses of their generated kernels (stepper_machines.h). Python
+damping, bodies, follower and local distributed loads, concentrated moments (moment loads and
+torque motors, one kind of record) and servos are records in machine_data with the addresses
+of their generated kernels (stepper_machines.h); a model whose only machine-like load is a
+moment load gets machine_data with just its moments. Python
 callables as profiles, and RK4 with bodies (its stability estimate weighs with the beams'
 mass) run in the Python loop; :func:`unsupported` says why.
 """
@@ -111,10 +113,17 @@ class Packer:
         machines = system.machines
         kernels = np.zeros(len(self.layout["kernels"]), dtype=np.int64)
         config = dict.fromkeys(MACHINE_CONFIG, 0)
-        if machines is None:
+        if machines is None and not system.moment_loads:
             return config, kernels, np.zeros(1)
         data = [np.zeros(2 * system.n_elements)]
         config["machines"] = 1
+        kernels[self.layout["kernels"].index("point_moment")] = _address(
+            system.common.kernels["point_moment"]
+        )
+        moments = self._load_moments()
+        if machines is None:
+            config["moments"] = len(moments)
+            return config, kernels, np.ascontiguousarray(np.concatenate(data + moments))
         damping = machines.damping
         if damping is not None and damping.groups:
             config["damped"] = 1
@@ -133,9 +142,6 @@ class Packer:
             "servo_ground",
         ):
             kernels[self.layout["kernels"].index(name)] = _address(machines.kernels.kernels[name])
-        kernels[self.layout["kernels"].index("point_moment")] = _address(
-            system.common.kernels["point_moment"]
-        )
         lines = machines.line_loads
         if lines is not None:
             part = lines.followers
@@ -181,18 +187,20 @@ class Packer:
                 for b in range(bodies.count)
             ]
         motors = machines.motors
-        if motors is not None:
-            config["moments"] = len(motors.moment_motor)
-            data += [
+        if motors is not None:  # torque motors: moments of +-1 x the torque profile
+            moments += [
                 self._record(
                     "moment",
                     element=motors.moment_elements[k],
                     position=motors.moment_positions[k],
-                    sign=motors.moment_signs[k],
+                    scale=motors.moment_signs[k],
                     profile=self.profile(motors.motors[i].torque),
                 )
                 for k, i in enumerate(motors.moment_motor)
             ]
+        config["moments"] = len(moments)
+        data += moments
+        if motors is not None:
             for servos in (motors.pairs, motors.grounded):  # the Python loop's order
                 pair = servos is motors.pairs
                 for k, i in enumerate(servos.indices):
@@ -211,6 +219,21 @@ class Packer:
                         )
                     )
         return config, kernels, np.ascontiguousarray(np.concatenate(data), dtype=float)
+
+    def _load_moments(self) -> list[np.ndarray]:
+        """The moment records of the moment loads: M x the load's profile, at its point (the
+        torque motors' records, evaluated by the same point_moment kernel)."""
+        system = self.system
+        return [
+            self._record(
+                "moment",
+                element=location.element,
+                position=location.position,
+                scale=load.value,
+                profile=self.profile(load.profile),
+            )
+            for load, location in zip(system.moment_loads, system.moment_locations, strict=True)
+        ]
 
     def _record(self, group: str, **values: float) -> np.ndarray:
         fields = self.layout[group]

@@ -39,7 +39,7 @@
     NEXT(BODIES, "bodies")                  /* rigid bodies and point masses */             \
     NEXT(RIGID, "rigid")                    /* 1: a body's inertia depends on q */          \
     NEXT(MIDPOINT_WORK, "midpoint_work")    /* 1: damping work at the step midpoint */      \
-    NEXT(MOMENTS, "moments")                /* moments of torque motors */                  \
+    NEXT(MOMENTS, "moments")                /* moment loads and torque motors' moments */   \
     NEXT(SERVOS, "servos")                  /* servos (on the ground or between points) */
 
 /* Real parameters, in the order of the create() array. */
@@ -154,7 +154,7 @@
     NEXT(BODY_INERTIA, "body_inertia")                                                      \
     NEXT(BODY_GRAVITY, "body_gravity")                                                      \
     NEXT(BODY_ENERGY, "body_energy")                                                        \
-    NEXT(POINT_MOMENT, "point_moment")      /* element_common: a torque motor's moment */   \
+    NEXT(POINT_MOMENT, "point_moment")      /* element_common: a concentrated moment */      \
     NEXT(SERVO, "servo")                    /* element_machines: a servo between points */  \
     NEXT(SERVO_GROUND, "servo_ground")      /* and one on the ground */
 
@@ -170,9 +170,10 @@
     FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(MASS, "mass")                 \
     NEXT(INERTIA, "inertia") NEXT(OFFSET_T, "offset_t") NEXT(OFFSET_N, "offset_n")
 
-/* A torque motor's moment at one of its points: sign x the torque profile's value. */
+/* A concentrated moment, scale x its profile's value: a moment load (scale M, N m) or a torque
+ * motor's moment at one of its points (scale +-1 x the torque profile). */
 #define ANCF_MOMENT(FIRST, NEXT)                                                            \
-    FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(SIGN, "sign")                 \
+    FIRST(ELEMENT, "element") NEXT(POSITION, "position") NEXT(SCALE, "scale")               \
     NEXT(PROFILE, "profile")
 
 /* A servo: its base point a (element_a < 0: the ground) and its point b, the stiffness and

@@ -9,13 +9,15 @@
  *                           the bodies' gravity: part of f(q, t)
  *   machines_dynamic        Kelvin-Voigt and mass-proportional damping and the bodies'
  *                           inertia: added to M a + f, with c_a, c_v, c_q blocks
- * Global distributed loads are constant vectors with profiles, among the point loads. Torque
- * motors are concentrated moments (the common point_moment kernel) in the configuration
- * forces; a servo's spring is there too, its damper with the dynamic forces (core/motors.py).
+ * Global distributed loads are constant vectors with profiles, among the point loads. Moment
+ * loads and torque motors are concentrated moments (the common point_moment kernel, as
+ * System.applied_force and core/motors.py call it) in the configuration forces; a servo's
+ * spring is there too, its damper with the dynamic forces (core/motors.py).
  *
  * machine_data holds, in order: the axial and the bending retardation time of every element
  * (2 ne), then FOLLOWER_RECORD doubles per follower, LINE_RECORD per element under a local
- * distributed load, BODY_RECORD per body, MOMENT_RECORD per torque motor moment and
+ * distributed load, BODY_RECORD per body, MOMENT_RECORD per concentrated moment (the moment
+ * loads, then the torque motors' moments) and
  * SERVO_RECORD per servo (the X-macros of stepper_layout.h).
  */
 #ifndef ANCF_STEPPER_MACHINES_H
@@ -231,11 +233,11 @@ static void machines_configuration(Stepper *s, const double *x, double t, int wi
     if (with_gravity && (ms->gravity_x != 0.0 || ms->gravity_y != 0.0)) {
         machines_body_gravity(s, x, f, matrix);
     }
-    for (int64_t k = 0; k < ms->moments; ++k) { /* torque motors: minus their moments */
+    for (int64_t k = 0; k < ms->moments; ++k) { /* moment loads, torque motors: minus them */
         const double *record = ms->moment_data + k * MOMENT_RECORD;
         const int64_t element = (int64_t)record[MOMENT_ELEMENT];
         const double moment =
-            record[MOMENT_SIGN] * profile_at(m->profiles, (int64_t)record[MOMENT_PROFILE], t);
+            record[MOMENT_SCALE] * profile_at(m->profiles, (int64_t)record[MOMENT_PROFILE], t);
         gather(m, element, 1, x, e);
         ms->moment(1, e, record + MOMENT_POSITION, m->length + element, &moment, force,
                    matrix ? jacobian : NULL);
@@ -418,7 +420,8 @@ static void machines_energies(Stepper *s, const double *x, const double *v, doub
     }
 }
 
-/* Work of the follower and local distributed loads over a step (trapezoidal rule). */
+/* Work of the follower and local distributed loads, the moments and the servo springs over a
+ * step (trapezoidal rule). */
 static double machines_work(Stepper *s, const double *q0, double t0, const double *q1, double t1)
 {
     const Machines *ms = s->model->machines;
