@@ -49,8 +49,11 @@ def machine_model(rigid: bool = True) -> tuple[System, Beam]:
 @pytest.mark.parametrize("integrator", ["generalized-alpha", "energy-conserving"])
 @pytest.mark.parametrize("rigid", [False, True], ids=["point-masses", "rigid-body"])
 def test_the_c_engine_runs_the_machines_as_the_python_loop(integrator, rigid) -> None:
-    """0.3 s: the same steps, iterations and factorizations; states within 1e-9 of max |q|;
-    the same external and dissipated work."""
+    """0.3 s: the same steps, iterations and factorizations; states within 2e-12 of max |q|
+    (measured 1.9e-13 to 3.2e-13); the same external and dissipated work within 1e-11 of the
+    largest external work (measured at most 1.3e-12) and the same energy balance within 1e-11
+    of the largest kinetic energy (measured at most 1.6e-12; against the external work, 55x
+    smaller, it was 4.8e-11 and needed the old 1e-9)."""
     system, arm = machine_model(rigid)
     options = {"integrator": integrator, "time_step": 2e-3, "end_time": 0.3}
     probes = (Probe("tip", "position", arm.end_point),)
@@ -58,10 +61,10 @@ def test_the_c_engine_runs_the_machines_as_the_python_loop(integrator, rigid) ->
     c = run_dynamic(system, DynamicOptions(engine="c", **options), probes)
     assert python.ok and c.ok and c.extra["engine"] == "c"
     assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
-    assert np.abs(c.q - python.q).max() < 1e-9 * np.abs(python.q).max()
-    for name in ("external", "dissipated", "total"):
-        scale = np.abs(python.energy["external"]).max()
-        assert np.abs(c.energy[name] - python.energy[name]).max() < 1e-9 * scale
+    assert np.abs(c.q - python.q).max() < 2e-12 * np.abs(python.q).max()
+    for name, scale in (("external", "external"), ("dissipated", "external"), ("total", "kinetic")):
+        scale = np.abs(python.energy[scale]).max()
+        assert np.abs(c.energy[name] - python.energy[name]).max() < 1e-11 * scale
     assert python.energy["dissipated"][-1] > 0
 
 
@@ -78,7 +81,7 @@ def test_rk4_with_damping_and_loads_matches() -> None:
     python = run_dynamic(system, DynamicOptions(engine="python", **options))
     c = run_dynamic(system, DynamicOptions(engine="c", **options))
     assert c.extra["engine"] == "c" and c.stats.steps == python.stats.steps == 200
-    assert np.abs(c.q - python.q).max() < 1e-9 * np.abs(python.q).max()
+    assert np.abs(c.q - python.q).max() < 1e-14 * np.abs(python.q).max()  # measured 4.5e-17
 
 
 def motor_model() -> tuple[System, Beam]:
@@ -117,7 +120,9 @@ def motor_model() -> tuple[System, Beam]:
 def test_the_c_engine_runs_motors_and_servos_as_the_python_loop(integrator) -> None:
     """0.25 s with servos on the ground and between links, torque motors on the ground and
     between links (every profile's value and rate in C): the same steps and iterations,
-    states within 1e-11 of max |q|, the same external and dissipated work."""
+    states within 2e-12 of max |q| (measured 5.0e-13 and 1.9e-13), the same external and
+    dissipated work within 1e-11 of the largest external work (measured at most 4.4e-13) and
+    the same energy balance within 1e-11 of the largest kinetic energy (measured 1.9e-12)."""
     system, c_link = motor_model()
     assert library.plan(system, DynamicOptions(integrator=integrator))[1] == ""
     options = {"integrator": integrator, "time_step": 2e-3, "end_time": 0.25}
@@ -126,11 +131,12 @@ def test_the_c_engine_runs_motors_and_servos_as_the_python_loop(integrator) -> N
     c = run_dynamic(system, DynamicOptions(engine="c", **options), probes)
     assert python.ok and c.ok and c.extra["engine"] == "c"
     assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
-    assert np.abs(c.q - python.q).max() < 1e-11 * np.abs(python.q).max()
-    scale = np.abs(python.energy["external"]).max()
-    for name in ("external", "dissipated", "total"):
+    assert np.abs(c.q - python.q).max() < 2e-12 * np.abs(python.q).max()
+    for name, scale in (("external", "external"), ("dissipated", "external"), ("total", "kinetic")):
+        scale = np.abs(python.energy[scale]).max()
         assert np.abs(c.energy[name] - python.energy[name]).max() < 1e-11 * scale
-    assert python.energy["dissipated"][-1] > 0 and scale > 0.1
+        assert scale > 0.1
+    assert python.energy["dissipated"][-1] > 0
 
 
 def test_what_runs_in_the_python_loop_says_why() -> None:

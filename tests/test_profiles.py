@@ -201,7 +201,11 @@ def test_a_ramp_time_is_a_ramp_profile() -> None:
 
 @needs_compiler
 def test_the_c_engine_evaluates_every_profile_as_python_does() -> None:
-    """One tip load per profile kind; the C engine mirrors core.profiles operation by operation."""
+    """One tip load per profile kind; the C engine mirrors core.profiles operation by operation.
+    The states agree within 1e-16 of max |q| at the first sample (3.5e-18), within 1e-10 over the
+    run (measured 2.7e-11): this stiff cantilever amplifies round-off over its 5,117 steps, so
+    that the C engine run against itself with one load 1 ulp smaller differs by 8.3e-11; a
+    profile evaluated by a different formula would differ by far more from its first step on."""
     loads = [
         Load("force", Point_end(), (0.0, -20.0 * (k + 1)), time=profile)
         for k, profile in enumerate(PROFILES)
@@ -213,9 +217,11 @@ def test_the_c_engine_evaluates_every_profile_as_python_does() -> None:
     c = run_dynamic(system, DynamicOptions(engine="c", **options), probes)
     assert python.ok and c.extra["engine"] == "c"
     assert c.stats.steps == python.stats.steps
-    assert np.abs(c.q - python.q).max() < 1e-9 * np.abs(python.q).max()
+    scale = np.abs(python.q).max()
+    assert np.abs(c.q[1] - python.q[1]).max() < 1e-16 * scale  # measured 3.5e-18
+    assert np.abs(c.q - python.q).max() < 1e-10 * scale
     work = python.energy["external"]
-    assert np.abs(c.energy["external"] - work).max() < 1e-9 * np.abs(work).max()
+    assert np.abs(c.energy["external"] - work).max() < 1e-11 * np.abs(work).max()  # 3.4e-12
 
 
 @needs_compiler

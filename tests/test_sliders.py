@@ -63,7 +63,7 @@ def test_an_oblique_slider_keeps_its_point_on_the_line(direction) -> None:
         return
     assert reason == "" and result.extra["engine"] == "c"
     python = run_dynamic(system, DynamicOptions(engine="python", **options), probes)
-    assert np.abs(python.q - result.q).max() < 1e-9 * np.abs(python.q).max()
+    assert np.abs(python.q - result.q).max() < 1e-12 * np.abs(python.q).max()  # measured 5.5e-14
     reaction = result.reactions["joint0"]  # the line's force: normal to it
     np.testing.assert_allclose(reaction @ np.array(direction), 0.0, atol=1e-9)
     assert np.abs(reaction).max() > 0.1
