@@ -3,6 +3,8 @@ dynamic runs; their Jacobians keep Newton quadratic."""
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pytest
 from conftest import SLENDER, SLENDER_LENGTH
@@ -95,6 +97,43 @@ def _slope(result) -> np.ndarray:
     from ancf_runtime.core.probes import point_states
 
     return point_states(result.system, result.q[-1:], _end())[0, 2:]
+
+
+def test_the_assembled_follower_jacobian_is_exact_and_newton_quadratic_near_the_solution():
+    """The system Jacobian with a follower tip force and a local (pressure) line load equals
+    central differences of the residual at a bent state within 1e-6 (measured 2.6e-10, the
+    differences' own error). Newton from the equilibrium at F L^2 / EI = 3 to 3.075: the first
+    iterate over-stretches the slender beam (EA L^2 / EI = 1.2e5: the residual grows 700x),
+    and the same loads as a dead force and a global line load need as many increments above
+    1e-8 (4 and 4). From an increment of 1e-4 on each is below 1e3 x the previous one squared
+    (quadratic; measured 1.6e-6 -> 4.1e-10 -> round-off). So the 5-8 iterations per load step
+    of a large follower load are the slender beam's, not its Jacobian's."""
+    load = 6.0 * EI / L**2
+    counts = []
+    for kind, frame in (("follower", "local"), ("force", "global")):
+        tip_force = Load(kind, _end(), (0.0, -load))
+        line = Load("distributed", None, (0.0, -0.5 * load / L), beam="beam", frame=frame)
+        system, _ = cantilever(16, tip_force, line)
+        bent = run_static(system, load_steps=8).q[4][system.independent]  # load factor 0.5
+        _, sizes = _solve(system, bent, 0.5125, 8)
+        counts.append(sum(size > 1e-8 for size in sizes))
+        if kind == "force":
+            continue
+        _, storage = system.residual(bent, 0.0, load_factor=0.5, jacobian=True)
+        jacobian = system.layout.to_sparse(storage).toarray()
+        differences = np.zeros_like(jacobian)
+        for i in range(system.n):
+            step = np.zeros(system.n)
+            step[i] = 1e-6
+            plus = system.residual(bent + step, 0.0, load_factor=0.5)[0]
+            minus = system.residual(bent - step, 0.0, load_factor=0.5)[0]
+            differences[:, i] = (plus - minus) / 2e-6
+        assert np.abs(jacobian - differences).max() < 1e-6 * np.abs(jacobian).max()
+        tail = [size for size in sizes if size < 1e-4]
+        assert len(tail) >= 3
+        for previous, size in pairwise(tail):
+            assert size < max(1e3 * previous**2, 1e-14)
+    assert abs(counts[0] - counts[1]) <= 1
 
 
 def test_a_dead_load_differs_from_the_follower_load() -> None:
