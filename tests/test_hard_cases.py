@@ -68,9 +68,12 @@ def test_a_fixed_step_that_cannot_resolve_the_fold_says_where_and_why() -> None:
     assert "at beam link" in row.message and "m/s" in row.message
 
 
-def test_every_integrator_stops_a_blown_up_run_at_once() -> None:
-    """The 1e12 N cantilever: every integrator of the suite fails within a few attempts."""
+@pytest.mark.parametrize("load", ["force", "moment"])
+def test_every_integrator_stops_a_blown_up_run_at_once(load: str) -> None:
+    """The 1e12 N and the 1e9 N m cantilever (the moment in the C engine too, with a
+    compiler): every integrator of the suite fails within a few attempts, naming the time."""
     for name in ("ga", "ga_fixed", "ec", "rk4"):
-        row = runs.run_blow_up(cases.BLOW_UPS["force"], runs.INTEGRATORS[name])
+        row = runs.run_blow_up(cases.BLOW_UPS[load], runs.INTEGRATORS[name])
         assert not row.completed
         assert row.steps + row.rejected < 100, (name, row.message)
+        assert " failed at t = " in row.message and "Try " in row.message, row.message
