@@ -1,13 +1,12 @@
 """Benchmark concentrated moment loads: the C engine against the Python loop on the same runs.
 
-Models (the ones tests/test_cengine_moments.py checks):
+Models (benchmarks/cases.py; tests/test_cengine_moments.py checks both):
 
-- ``cantilever``: a cantilever (the paper's aluminium section, L = 1 m, 8 elements) with
-  Kelvin-Voigt bending damping (1 ms) and mass damping (25 1/s) under a constant tip moment
-  M = (pi/2) EI / L applied at t = 0; it rolls into a quarter circle. Energy-conserving scheme,
-  h = 1 ms with error control, 1.5 s.
-- ``pendulum``: a pinned pendulum (E = 6.895 GPa, 4 elements) under gravity with a constant,
-  a ramped and a harmonic moment; generalized-alpha, h = 2 ms with error control, 1 s.
+- ``rollup``: scenes/cantilever_rollup.toml as a dynamic run (cases.rolled_cantilever): the end
+  moment M = (pi/2) EI / L applied at t = 0 rolls a damped steel cantilever (8 elements,
+  engineering + reissner) into a quarter circle; energy-conserving with error control, 0.4 s.
+- ``pendulum``: the soft paper pendulum (4 elements) under gravity with a constant, a ramped and
+  a harmonic moment (cases.moment_pendulum); generalized-alpha, h = 2 ms with error control, 1 s.
 
 For each model and engine the table gives the median over --repeats runs (default 3) of the
 solver's own wall time (stats.wall_time: the time loop, not energies, probes or reactions) and
@@ -22,7 +21,6 @@ Run from the repository root: ``python benchmarks/bench_moments.py [--repeats N]
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import sys
 import time
@@ -34,41 +32,25 @@ if not __package__:  # run as a file: the repository root instead of benchmarks/
 
 import numpy as np
 
-from ancf_runtime import Beam, DynamicOptions, Joint, Load, Model, System, run_dynamic
-from ancf_runtime.core.damping import Damping
-from ancf_runtime.core.profiles import Harmonic, Ramp
+from ancf_runtime import DynamicOptions, System, run_dynamic
 from benchmarks import cases
 from benchmarks.machine import run_banner
 from benchmarks.markdown import aligned_table, three_digits
 
 
-def cantilever() -> tuple[System, DynamicOptions]:
-    """The damped cantilever under a quarter-circle tip moment, and its options."""
-    material, length = cases.PAPER, 1.0
-    ei = material.youngs_modulus * material.second_moment
-    model = Model(mass_damping=25.0)
-    beam = model.add_beam(
-        Beam("beam", (0.0, 0.0), (length, 0.0), 8, **material.params(), damping=Damping(0.0, 1e-3))
-    )
-    model.add_joint(Joint("clamp", beam.start_point))
-    model.add_load(Load("moment", beam.end_point, 0.5 * math.pi * ei / length))
-    options = DynamicOptions(integrator="energy-conserving", time_step=1e-3, end_time=1.5)
-    return System(model), options
+def rollup() -> tuple[System, DynamicOptions]:
+    """The damped cantilever rolled into a quarter circle, and its scene's options."""
+    scene, system = cases.rolled_cantilever()
+    return system, scene.dynamic
 
 
 def pendulum() -> tuple[System, DynamicOptions]:
     """The pendulum with a constant, a ramped and a harmonic moment, and its options."""
-    model = Model(gravity=(0.0, -cases.GRAVITY))
-    arm = model.add_beam(Beam("arm", (0.0, 0.0), (1.0, 0.0), 4, **cases.PAPER_SOFT.params()))
-    model.add_joint(Joint("pin", arm.start_point))
-    model.add_load(Load("moment", arm.end_point, 2.0))
-    model.add_load(Load("moment", arm.at(0.3), -1.5, time=Ramp(0.1)))
-    model.add_load(Load("moment", arm.at(0.7), 1.0, time=Harmonic(3.0, 1.0, mean=0.5)))
-    options = DynamicOptions(integrator="generalized-alpha", time_step=2e-3, end_time=1.0)
-    return System(model), options
+    system, _ = cases.moment_pendulum()
+    return system, DynamicOptions(integrator="generalized-alpha", time_step=2e-3, end_time=1.0)
 
 
-MODELS = {"cantilever": cantilever, "pendulum": pendulum}
+MODELS = {"rollup": rollup, "pendulum": pendulum}
 
 
 def measure(name: str, repeats: int) -> list[str]:

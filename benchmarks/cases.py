@@ -12,6 +12,7 @@ written here.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 
@@ -253,6 +254,49 @@ def cantilever(
     overrides += [setting("beams.beam.elements", elements), *material.settings("beam")]
     _, system = scene_system(name, *overrides)
     return system, system.model.beam("beam")
+
+
+def moment_pendulum(elements: int = 4) -> tuple[System, Beam]:
+    """The soft paper pendulum (scenes/paper_pendulum.toml, E = 6.895 GPa) under three moments:
+    2 N m at its tip, a ramp to -1.5 N m over 0.1 s at 0.3 L and 0.5 + sin(6 pi t) N m at 0.7 L."""
+    length = PAPER_LENGTH
+    loads = [
+        {"type": "moment", "at": "arm.end", "value": 2.0},
+        {
+            "type": "moment",
+            "at": f"arm@{0.3 * length!r}",
+            "value": -1.5,
+            "time": {"profile": "ramp", "duration": 0.1},
+        },
+        {
+            "type": "moment",
+            "at": f"arm@{0.7 * length!r}",
+            "value": 1.0,
+            "time": {"profile": "harmonic", "frequency": 3.0, "mean": 0.5},
+        },
+    ]
+    return paper_pendulum(elements, 0.1, settings=[setting("loads", loads)])
+
+
+def rolled_cantilever(elements: int = 8) -> tuple[Scene, System]:
+    """scenes/cantilever_rollup.toml as a dynamic run: the end moment M = (pi/2) EI / L (a quarter
+    circle of radius EI / M) applied at t = 0, engineering + reissner (whose circle is exact for
+    any EA), Kelvin-Voigt bending damping 0.1 ms and mass damping 112 1/s (about 2 omega_1, near
+    critical), energy-conserving with error control from h = 1 ms, 0.4 s."""
+    beam = scene("cantilever_rollup").model.beam("beam")
+    moment = 0.5 * math.pi * beam.youngs_modulus * beam.second_moment / beam.length
+    return scene_system(
+        "cantilever_rollup",
+        setting("analysis", "dynamic"),
+        *formulation_settings(EXUDYN_MODEL),
+        setting("loads[0].value", moment),
+        setting("model.mass_damping", 112.0),
+        setting("beams.beam.damping", {"bending": 1e-4}),
+        setting("beams.beam.elements", elements),
+        setting("solver.integrator", "energy-conserving"),
+        setting("solver.time_step", 1e-3),
+        setting("solver.end_time", 0.4),
+    )
 
 
 def chain(
