@@ -228,6 +228,41 @@ def _mechanisms(section: Section) -> None:
     )
 
 
+def _moments(section: Section) -> None:
+    """Moment loads in the C engine: the damped roll-up against the circle, and the pendulum
+    under three moments against the Python loop."""
+    scene, system = cases.rolled_cantilever()
+    result = run_dynamic(system, replace(scene.dynamic, engine="c"), scene.probes)
+    beam, moment = system.model.beam("beam"), system.model.loads[0].value
+    ei = beam.youngs_modulus * beam.second_moment
+    radius = ei / moment
+    arc = radius * np.array([math.sin(beam.length / radius), 1.0 - math.cos(beam.length / radius)])
+    tip_error = np.abs(result.probes["tip"][-1] - arc).max()
+    strain_energy = moment**2 * beam.length / (2.0 * ei)
+    work_error = np.abs(result.energy["external"] - moment * result.probes["tip_angle"][:, 0])
+    dissipated = result.energy["dissipated"][-1] / strain_energy - 1.0
+    system, _ = cases.moment_pendulum()
+    options = DynamicOptions(integrator="generalized-alpha", time_step=2e-3, end_time=1.0)
+    c = run_dynamic(system, replace(options, engine="c"))
+    python = run_dynamic(system, replace(options, engine="python"))
+    difference = np.abs(c.q - python.q).max() / np.abs(python.q).max()
+    section.say(
+        "Moment loads run in the C engine as torque motors' moments (the same point_moment "
+        "kernel). scenes/cantilever_rollup.toml as a damped dynamic run (M = (pi/2) EI / L at "
+        f"t = 0, engineering + reissner, 8 elements, {result.stats.steps} steps in "
+        f"{result.extra['engine']}): after 0.4 s the tip is "
+        f"{section.value('rolled tip error', tip_error, 'm', 2)} from the quarter circle of "
+        "radius EI / M, the work of the moment is M theta_tip to "
+        f"{section.value('moment work error', work_error.max() / strain_energy, digits=2)} of "
+        "U = M^2 L / 2 EI, and the dissipated work is the other half of the work, U, to "
+        f"{section.value('dissipated half', abs(dissipated), digits=2)}. The pendulum under a "
+        "constant, a ramped and a harmonic moment (generalized-alpha, 1 s, "
+        f"{python.stats.steps} steps): C and Python differ by "
+        f"{section.value('moment pendulum C vs Python', difference, digits=2)} of max |q|, with "
+        "the same steps and Newton iterations."
+    )
+
+
 def _engines(section: Section) -> None:
     """The C engine against the Python loop on the machine scenes: the largest state
     difference over the whole run, and the wall time of its first WINDOW seconds (median of
@@ -277,12 +312,14 @@ def section_machines(ctx: Context) -> Section:
     section = Section("machines", "5.1 Damping, bodies, motors, sliders and line loads", ctx)
     section.say(
         "Each machine against a closed form or a published result (tests/test_damping.py, "
-        "test_bodies.py, test_line_loads.py, test_sliders.py, test_motors.py and "
-        "test_cengine_machines.py assert the same numbers with tolerances)."
+        "test_bodies.py, test_line_loads.py, test_sliders.py, test_motors.py, "
+        "test_cengine_machines.py and test_cengine_moments.py assert the same numbers with "
+        "tolerances)."
     )
     _damping(section)
     _tip_masses(section)
     _line_loads(section)
     _mechanisms(section)
+    _moments(section)
     _engines(section)
     return section
