@@ -87,7 +87,9 @@ def test_rk4_with_damping_and_loads_matches() -> None:
 def motor_model() -> tuple[System, Beam]:
     """Three links under gravity: a ground servo on a rest-to-rest move, a servo between the
     first and the third link (elements apart, so the band widens) on a harmonic, a torque
-    motor between the second and third on a table, and one on the ground on a ramp."""
+    motor between the second and third on a table, and one on the ground on a ramp; and two
+    moment loads (a table and a harmonic), whose records the C engine keeps with the torque
+    motors' moments."""
     model = Model(gravity=(0.0, -9.81))
     material = cases.PAPER.stiffer(0.1)
     links = [
@@ -113,6 +115,8 @@ def motor_model() -> tuple[System, Beam]:
     )
     model.add_motor(Motor("elbow", c.start_point, b.end_point, torque=Table(((0, 0), (0.1, 2.0)))))
     model.add_motor(Motor("hub", b.at(0.25), torque=SpinUp(5.0, 0.1)))
+    model.add_load(Load("moment", c.at(0.2), 0.7, time=Table(((0, 0), (0.1, 1.0)))))
+    model.add_load(Load("moment", c.end_point, -0.3, time=Harmonic(5.0)))
     return System(model), c
 
 
@@ -120,9 +124,9 @@ def motor_model() -> tuple[System, Beam]:
 def test_the_c_engine_runs_motors_and_servos_as_the_python_loop(integrator) -> None:
     """0.25 s with servos on the ground and between links, torque motors on the ground and
     between links (every profile's value and rate in C): the same steps and iterations,
-    states within 2e-12 of max |q| (measured 5.0e-13 and 1.9e-13), the same external and
-    dissipated work within 1e-11 of the largest external work (measured at most 4.4e-13) and
-    the same energy balance within 1e-11 of the largest kinetic energy (measured 1.9e-12)."""
+    states within 2e-12 of max |q| (measured 6.0e-13 and 1.8e-13), the same external and
+    dissipated work within 1e-11 of the largest external work (measured at most 5.8e-13) and
+    the same energy balance within 1e-11 of the largest kinetic energy (measured 1.5e-12)."""
     system, c_link = motor_model()
     assert library.plan(system, DynamicOptions(integrator=integrator))[1] == ""
     options = {"integrator": integrator, "time_step": 2e-3, "end_time": 0.25}
