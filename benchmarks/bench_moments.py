@@ -5,6 +5,11 @@ Models (benchmarks/cases.py; tests/test_cengine_moments.py checks both):
 - ``rollup``: scenes/cantilever_rollup.toml as a dynamic run (cases.rolled_cantilever): the end
   moment M = (pi/2) EI / L applied at t = 0 rolls a damped steel cantilever (8 elements,
   engineering + reissner) into a quarter circle; energy-conserving with error control, 0.4 s.
+  From the command line: ``ancf run scenes/cantilever_rollup.toml --set 'analysis="dynamic"'
+  --set loads[0].value=3141.592653589793 --set model.mass_damping=112 --set
+  'beams.beam.damping={bending=1e-4}' --set beams.beam.elements=8 --set 'model.axial="engineering"'
+  --set 'model.bending="reissner"' --set 'solver.integrator="energy-conserving"' --set
+  solver.end_time=0.4``.
 - ``pendulum``: the soft paper pendulum (4 elements) under gravity with a constant, a ramped and
   a harmonic moment (cases.moment_pendulum); generalized-alpha, h = 2 ms with error control, 1 s.
 
