@@ -41,8 +41,10 @@ def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a - b).max() / np.abs(a).max())
 
 
-def assert_same_run(python: Result, c: Result, bound: float = 1e-9) -> None:
-    """Same samples, statistics and status; states within `bound` relative to max |q|."""
+def assert_same_run(python: Result, c: Result, bound: float = 1e-10) -> None:
+    """Same samples, statistics and status; states within `bound` relative to max |q| (the
+    runs of this file measure 1e-18 to 2.1e-11: round-off of a different order of summation,
+    grown over their steps; modified Newton's iterates keep more of it than full Newton's)."""
     assert c.status == python.status and c.message == python.message
     assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
     np.testing.assert_allclose(c.t, python.t, rtol=0, atol=1e-12)
@@ -61,7 +63,9 @@ def assert_same_run(python: Result, c: Result, bound: float = 1e-9) -> None:
 def test_c_engine_matches_the_python_loop_over_the_paper_pendulum(
     paper_pendulum, integrator, newton
 ):
-    """2 s at h = 1 ms; measured: q within 8e-13 of max |q|, identical counts."""
+    """2 s at h = 1 ms; measured: q within 1.5e-12, 1.4e-11 (modified Newton) and 5.8e-13 of
+    max |q|, the tip within 1.5e-12 L and the energy balance within 2.1e-12 of max T; identical
+    counts."""
     system, arm = paper_pendulum
     probes = (Probe("tip", "position", arm.end_point),)
     python, c = both(
@@ -69,9 +73,9 @@ def test_c_engine_matches_the_python_loop_over_the_paper_pendulum(
     )
     assert python.ok and python.stats.steps == 2000
     assert_same_run(python, c)
-    assert np.abs(c.probes["tip"] - python.probes["tip"]).max() < 1e-9 * 1.8
+    assert np.abs(c.probes["tip"] - python.probes["tip"]).max() < 1e-11 * 1.8
     kinetic = python.energy["kinetic"].max()
-    assert np.abs(c.energy["total"] - python.energy["total"]).max() < 1e-9 * kinetic
+    assert np.abs(c.energy["total"] - python.energy["total"]).max() < 1e-11 * kinetic
 
 
 def test_rk4_matches_on_the_paper_pendulum_below_its_stability_limit(paper_pendulum):
@@ -113,7 +117,7 @@ def test_ramped_point_forces_and_their_work_match(integrator) -> None:
     assert_same_run(python, c)
     work = python.energy["external"]
     assert np.abs(work).max() > 0.1
-    assert np.abs(c.energy["external"] - work).max() < 1e-9 * np.abs(work).max()
+    assert np.abs(c.energy["external"] - work).max() < 1e-11 * np.abs(work).max()  # 5.3e-13
 
 
 def test_step_cuts_regrowth_and_newton_failure_keep_partial_states(paper_pendulum) -> None:
@@ -225,7 +229,7 @@ def test_interrupt_between_chunks_keeps_the_states_so_far(paper_pendulum, monkey
     reference = run_dynamic(
         system, DynamicOptions(engine="python", time_step=1e-3, end_time=result.t[-1])
     )
-    assert relative_difference(reference.q[-1], result.q[-1]) < 1e-9
+    assert relative_difference(reference.q[-1], result.q[-1]) < 1e-12  # measured 6.4e-18
 
 
 def test_progress_is_reported_between_chunks(paper_pendulum, monkeypatch) -> None:
