@@ -38,3 +38,35 @@ def test_every_fields_member_is_documented(name: str) -> None:
 @pytest.mark.parametrize("name", sorted(NAMES))
 def test_every_named_array_is_documented(name: str) -> None:
     assert f"`{name}`" in API, f"docs/api.md lacks the array {name}"
+
+
+MODEL_CLASSES = (
+    "Beam",
+    "Arc",
+    "Joint",
+    "Load",
+    "Body",
+    "Motor",
+    "Damping",
+    "Formulation",
+    "Probe",
+    "Ramp",
+    "SpinUp",
+    "Harmonic",
+    "RestToRest",
+    "Table",
+)
+
+
+@pytest.mark.parametrize("name", MODEL_CLASSES)
+def test_every_model_field_is_documented(name: str) -> None:
+    """Each constructor field of the model classes is named in the class's row of docs/api.md."""
+    cls = getattr(ancf_runtime, name)
+    row = next(
+        line
+        for line in API.splitlines()
+        if line.startswith("| `") and f"`{name}`" in line.split("|")[1]
+    )
+    fields = [f.name for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")]
+    missing = [f for f in fields if f"`{f}`" not in row]
+    assert not missing, f"docs/api.md's {name} row lacks {missing}"
