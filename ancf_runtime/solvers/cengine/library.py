@@ -7,10 +7,10 @@ describes its own array layout (``layout()``): the binding packs and reads by th
 
 Scope: one element formulation, joints that fix or share nodal coordinates (q = D qbar + P b
 with D a 0/1 map: pins, clamps, revolutes, straight welds and axis-parallel sliders at nodes),
-driven clamps (their rotated nodes, q = T(t) qt, see frames.py),
-gravity, point forces and distributed loads with time profiles, follower loads, Kelvin-Voigt
-and mass-proportional damping, point masses and rigid bodies (see machines.py), and the
-integrators generalized-alpha, energy-conserving and RK4.
+gravity, point forces, moments and distributed loads with time profiles, follower loads,
+Kelvin-Voigt and mass-proportional damping, point masses and rigid bodies, motors and servos
+(see machines.py), driven clamps (their rotated nodes, q = T(t) qt, see
+frames.py), and the integrators generalized-alpha, energy-conserving and RK4.
 Other models run in the Python loop; :func:`unsupported_reason` names the reason.
 """
 
@@ -166,8 +166,6 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
     frame_reason = frames.unsupported(system)
     if frame_reason:
         return None, frame_reason
-    if system.moment_loads:
-        return None, "moment loads are not in the C stepper"
     machine_reason = machines.unsupported(system, options.integrator)
     if machine_reason:
         return None, machine_reason
