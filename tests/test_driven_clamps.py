@@ -17,7 +17,7 @@ from ancf_runtime import Beam, DynamicOptions, Joint, Model, Probe, Rotation, Sy
 from ancf_runtime.core.damping import Damping
 from ancf_runtime.core.errors import ModelError
 from ancf_runtime.core.model import Point
-from ancf_runtime.core.profiles import Constant
+from ancf_runtime.core.profiles import Constant, Harmonic, RestToRest
 from ancf_runtime.core.results import SolverStats
 from ancf_runtime.solvers.cengine import library
 from ancf_runtime.solvers.dynamics.machines import ancf_problem
@@ -235,3 +235,27 @@ def test_the_flexible_slider_crank_runs_in_c_as_in_the_python_loop() -> None:
     reaction = python.reactions["joint0"]
     assert np.abs(c.reactions["joint0"] - reaction).max() < 1e-8 * np.abs(reaction).max()
     assert np.abs(python.probes["rod_midspan"][:, 1]).max() > 1e-5  # the rod does bend
+
+
+@needs_compiler
+@pytest.mark.parametrize(
+    "rotation",
+    [
+        Rotation("constant", 2.0),  # the rate form theta = w t, in C a spin-up of duration 0
+        Harmonic(frequency=2.0, amplitude=0.3),
+        RestToRest(size=1.0, duration=0.3, start=0.05),
+    ],
+    ids=["rate-form", "harmonic", "rest-to-rest"],
+)
+def test_every_angle_profile_turns_the_c_node_as_the_python_loop(rotation) -> None:
+    """The C profiles' second derivatives (profiles.h) give the frames' acceleration: measured
+    2.8e-13 .. 4.0e-13 m apart over 0.4 s."""
+    system, beam = cases.clamped_beam(PAPER, 1.0, 4)
+    model = system.model
+    model.joints[0] = Joint("clamp", beam.start_point, rotation=rotation)
+    system = System(model)
+    options = {"time_step": 1e-3, "end_time": 0.4, "adaptive": False}
+    c = run_dynamic(system, DynamicOptions(engine="c", **options))
+    python = run_dynamic(system, DynamicOptions(engine="python", **options))
+    assert c.extra["engine"] == "c" and c.ok and python.ok
+    assert np.abs(c.q - python.q).max() < 1e-12
