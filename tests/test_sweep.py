@@ -514,18 +514,19 @@ def test_a_case_that_kills_its_worker_is_failed_with_why() -> None:
 
 def test_a_worker_killed_mid_sweep_loses_no_case(tmp_path, monkeypatch) -> None:
     """A worker dies under the pool (SIGKILL, as the out-of-memory killer does): the broken
-    pool's unfinished cases run again one by one and all complete; none is marked failed."""
+    pool's unfinished cases run again one by one and all complete; none is marked failed.
+
+    The worker is killed as soon as the cases are submitted, while it starts or computes its
+    first case. Killed while it writes a result to the pool's pipe, it would leave a partial
+    message that CPython's ProcessPoolExecutor waits on forever (the test hung that way under
+    load when it killed a worker after the first finished case)."""
     from ancf_runtime.app.sweep import runner
 
     original = runner._LocalPool.finished
 
     def finished(self):
-        killed = False
-        for task, future in original(self):
-            if not killed and self.pool._processes:
-                os.kill(next(iter(self.pool._processes)), signal.SIGKILL)
-                killed = True
-            yield task, future
+        os.kill(next(iter(self.pool._processes)), signal.SIGKILL)
+        yield from original(self)
 
     monkeypatch.setattr(runner._LocalPool, "finished", finished)
     body = """
