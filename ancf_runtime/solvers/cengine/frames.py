@@ -1,8 +1,11 @@
 """Driven clamps in the C engine: the frames array of the rotated nodes (stepper_frames.h).
 
 The C stepper turns each driven clamp's node with its drive as the Python loop does
-(core/frames.py). Its applied vectors leave the nodes' slope pairs out; the frames array holds
-them in full coordinates, and the C turns them with R(theta(t))^T.
+(core/frames.py), for the beams' forces and inertia and for every machine on an element of
+the node (damping, mass-proportional damping, follower, moment and local distributed loads,
+bodies, motors: stepper_machines.h). Its applied vectors leave the nodes' slope pairs out; the
+frames array holds them in full coordinates, and the C turns them with R(theta(t))^T. Only an
+angle given as a Python callable keeps a model in the Python loop.
 """
 
 from __future__ import annotations
@@ -29,35 +32,12 @@ def _elements(system: System, dof: int) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(k, p, strict=True)]
 
 
-def held_elements(system: System) -> set[int]:
-    """The elements that hold a rotated node."""
-    if system.frames is None:
-        return set()
-    return {k for dx, _ in system.frames.dofs for k, _ in _elements(system, int(dx))}
-
-
 def unsupported(system: System) -> str:
     """Why the C engine cannot run this model's driven clamps ("" when it can)."""
     if system.frames is None:
         return ""
     if any(isinstance(p, Function) for p in system.frames.profiles):
         return "a driven clamp's angle is a Python callable, which the C engine cannot call"
-    model = system.model
-    if model.mass_damping:
-        return "mass-proportional damping with a driven clamp runs in the Python loop"
-    held = held_elements(system)
-    beams = {model.beams[int(system.element_beam[k])].name for k in held}
-    points = [b.at for b in model.bodies]
-    points += [p for m in model.motors for p in (m.at, m.base) if p is not None]
-    points += [ld.at for ld in model.loads if ld.at is not None and ld.type != "distributed"]
-    near = any(system.locate(p).element in held for p in points)
-    near = near or any(ld.type == "distributed" and ld.beam in beams for ld in model.loads)  # type: ignore[attr-defined]
-    near = near or any(b.damping is not None and b.name in beams for b in model.beams)
-    if near:
-        return (
-            "a load, motor, body or damping acts on an element of a driven clamp's node "
-            "(the C engine turns that node only for the beams' forces and inertia)"
-        )
     return ""
 
 

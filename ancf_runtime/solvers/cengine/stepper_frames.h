@@ -5,13 +5,18 @@
  * (map, offset), T the identity but R(theta) on the node's slope pair. Element forces and
  * Jacobians project with T^T (T^T f, T^T K T), the mass matrix is D^T T^T M T D at t, and the
  * turning frames add the inertia D^T T^T M (2 T' v_t + T'' e_t) with T' T^T = theta' J and
- * T'' T^T = theta'' J - theta'^2 I on a pair. With no driven clamp (frames == 0) none of this
+ * T'' T^T = theta'' J - theta'^2 I on a pair. The machines on an element of such a node take
+ * its full state (frames_full_state: e = T e_t, T v_t + T' e_t, T a_t + 2 T' v_t + T'' e_t) and
+ * give back T^T f and T^T B T (frames_project_parts, also for a servo's two elements), as
+ * MachineProblem does in full coordinates. With no driven clamp (frames == 0) none of this
  * runs and the stepper is the one of stepper_model.h.
  *
  * The frames array of create(): FRAME_RECORD doubles per node (the X-macro ANCF_FRAME of
  * stepper_layout.h), then for every node the slope pair (Qx, Qy) of each applied vector
  * (gravity, then the point loads) in full coordinates, which the reduced applied vectors leave
- * out: applied_force turns them with R(theta(t))^T.
+ * out: applied_force turns them with R(theta(t))^T. The works of the Python loop are products in
+ * full coordinates: frames_collect keeps the full forces on the pairs for the part of them the
+ * reduced product misses (frames_work_gap, frames_power_gap in stepper_machines.h).
  */
 #ifndef ANCF_STEPPER_FRAMES_H
 #define ANCF_STEPPER_FRAMES_H
@@ -36,6 +41,8 @@ typedef struct Frames {
     double *second;     /* count x 4: theta'' J - theta'^2 I */
     double *factors;    /* count x 4: scratch of frames_force */
     double *load_factors; /* loads: scratch of applied_force */
+    int collect;          /* frames_collect and frames_applied sum the pairs' full forces */
+    double *collected;    /* count x 2: those forces */
     double *mass, *mass_lu; /* D^T T^T M T D at mass_t (band) and its LU */
     int64_t *mass_pivots;
     int64_t mass_upper;
@@ -92,33 +99,70 @@ static void frames_turn(const Frames *fr, int64_t first, int64_t count, double *
     }
 }
 
-/* T^T B T of an element's 8 x 8 block and T^T f of its force (either NULL): the element's
- * pairs turned back into the drives' frames. */
+/* T^T B T of the (8 parts) x (8 parts) block of `parts` elements in a row (a servo's two) and
+ * T^T f of their force (either NULL): the elements' pairs turned back into the drives' frames. */
+static void frames_project_parts(const Frames *fr, const int64_t *elements, int64_t parts,
+                                 double *force, double *block)
+{
+    const int64_t size = N_DOF * parts;
+    for (int64_t part = 0; part < parts; ++part) {
+        for (int64_t side = 0; side < 2; ++side) {
+            const int64_t j = elements[part] >= 0 ? fr->node_of[2 * elements[part] + side] : -1;
+            if (j < 0) {
+                continue;
+            }
+            const double *r = fr->rotation + 4 * j;
+            const int64_t p = N_DOF * part + 2 + 4 * side;
+            if (force) {
+                double out[2];
+                turn2(r, 1, force + p, out);
+                force[p] = out[0], force[p + 1] = out[1];
+            }
+            if (block) {
+                for (int64_t c = 0; c < size; ++c) { /* rows: R^T B[pair, c] */
+                    const double x[2] = {block[p * size + c], block[(p + 1) * size + c]};
+                    double out[2];
+                    turn2(r, 1, x, out);
+                    block[p * size + c] = out[0], block[(p + 1) * size + c] = out[1];
+                }
+                for (int64_t i = 0; i < size; ++i) { /* columns: B[i, pair] R */
+                    const double x0 = block[i * size + p], x1 = block[i * size + p + 1];
+                    block[i * size + p] = x0 * r[0] + x1 * r[2];
+                    block[i * size + p + 1] = x0 * r[1] + x1 * r[3];
+                }
+            }
+        }
+    }
+}
+
+/* T^T B T of an element's 8 x 8 block and T^T f of its force (either NULL). */
 static void frames_project(const Frames *fr, int64_t element, double *force, double *block)
 {
-    for (int64_t side = 0; side < 2; ++side) {
-        const int64_t j = fr->node_of[2 * element + side];
-        if (j < 0) {
-            continue;
-        }
-        const double *r = fr->rotation + 4 * j;
-        const int64_t p = 2 + 4 * side;
-        if (force) {
-            double out[2];
-            turn2(r, 1, force + p, out);
-            force[p] = out[0], force[p + 1] = out[1];
-        }
-        if (block) {
-            for (int64_t c = 0; c < N_DOF; ++c) { /* rows: R^T B[pair, c] */
-                const double x[2] = {block[p * N_DOF + c], block[(p + 1) * N_DOF + c]};
-                double out[2];
-                turn2(r, 1, x, out);
-                block[p * N_DOF + c] = out[0], block[(p + 1) * N_DOF + c] = out[1];
-            }
-            for (int64_t i = 0; i < N_DOF; ++i) { /* columns: B[i, pair] R */
-                const double x0 = block[i * N_DOF + p], x1 = block[i * N_DOF + p + 1];
-                block[i * N_DOF + p] = x0 * r[0] + x1 * r[2];
-                block[i * N_DOF + p + 1] = x0 * r[1] + x1 * r[3];
+    frames_project_parts(fr, &element, 1, force, block);
+}
+
+/* 1 when the element holds a rotated node. */
+static int frames_hold(const Frames *fr, int64_t element)
+{
+    return fr->node_of[2 * element] >= 0 || fr->node_of[2 * element + 1] >= 0;
+}
+
+/* With fr->collect set: collected (count x 2) += weight x the pairs of `parts` elements' force
+ * in full coordinates (before frames_project), the full force on each rotated pair that a work
+ * F . dQ needs beyond the reduced one (frames_work_gap, frames_power_gap). */
+static void frames_collect(Frames *fr, const int64_t *elements, int64_t parts, double weight,
+                           const double *force)
+{
+    if (!fr->collect) {
+        return;
+    }
+    for (int64_t part = 0; part < parts; ++part) {
+        for (int64_t side = 0; side < 2; ++side) {
+            const int64_t j = elements[part] >= 0 ? fr->node_of[2 * elements[part] + side] : -1;
+            if (j >= 0) {
+                const int64_t p = N_DOF * part + 2 + 4 * side;
+                fr->collected[2 * j] += weight * force[p];
+                fr->collected[2 * j + 1] += weight * force[p + 1];
             }
         }
     }
@@ -192,6 +236,29 @@ static void frames_velocity(const Frames *fr, int64_t element, const double *et,
     }
 }
 
+/* e = T e_t, ed = T v_t + T' e_t and edd = T a_t + 2 T' v_t + T'' e_t of an element at the
+ * frames' time, in place from the gathered frame coordinates (ed, edd NULL: not wanted): the
+ * full state the machines' kernels take (MachineProblem.full, full_acceleration). */
+static void frames_full_state(const Frames *fr, int64_t element, double *e, double *ed,
+                              double *edd)
+{
+    if (!frames_hold(fr, element)) {
+        return;
+    }
+    if (edd) {
+        double a[N_DOF];
+        frames_acceleration(fr, element, e, ed, a);
+        frames_turn(fr, element, 1, edd);
+        for (int64_t i = 0; i < N_DOF; ++i) {
+            edd[i] += a[i];
+        }
+    }
+    if (ed) {
+        frames_velocity(fr, element, e, ed);
+    }
+    frames_turn(fr, element, 1, e);
+}
+
 /* out += R(t)^T (sum of factor_k(t) Q_k) on each node's reduced slope rows: the applied
  * vectors' pairs that the reduced ones leave out (vector 0: gravity, weight `gravity`; then the
  * loads, with the factors of their profiles, records 0 .. loads - 1). */
@@ -209,6 +276,10 @@ static void frames_applied(Frames *fr, const double *profiles, int64_t loads, do
         for (int64_t k = 0; k < loads; ++k) {
             sum[0] = sum[0] + factors[k] * pairs[2 * (k + 1)];
             sum[1] = sum[1] + factors[k] * pairs[2 * (k + 1) + 1];
+        }
+        if (fr->collect) {
+            fr->collected[2 * j] += sum[0];
+            fr->collected[2 * j + 1] += sum[1];
         }
         double turned[2];
         turn2(fr->rotation + 4 * j, 1, sum, turned);
@@ -228,7 +299,7 @@ static void frames_destroy(Frames *fr)
         return;
     }
     double *vectors[] = {fr->records, fr->pairs,  fr->rotation, fr->first,  fr->second,
-                         fr->factors, fr->load_factors, fr->mass, fr->mass_lu};
+                         fr->factors, fr->load_factors, fr->mass, fr->mass_lu, fr->collected};
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
         free(vectors[k]);
     }
@@ -253,13 +324,14 @@ static Frames *frames_create(const Stepper *s, int64_t count, int64_t ne, int64_
     fr->first = calloc((size_t)(4 * count), sizeof(double));
     fr->second = calloc((size_t)(4 * count), sizeof(double));
     fr->factors = calloc((size_t)(4 * count), sizeof(double));
+    fr->collected = calloc((size_t)(2 * count), sizeof(double));
     fr->load_factors = calloc((size_t)(loads > 0 ? loads : 1), sizeof(double));
     fr->mass = calloc((size_t)band, sizeof(double));
     fr->mass_lu = calloc((size_t)band, sizeof(double));
     fr->node_of = malloc((size_t)(2 * ne) * sizeof(int64_t));
     fr->mass_pivots = calloc((size_t)(s->n > 0 ? s->n : 1), sizeof(int64_t));
     if (!fr->records || !fr->pairs || !fr->rotation || !fr->first || !fr->second ||
-        !fr->factors || !fr->load_factors || !fr->mass || !fr->mass_lu || !fr->node_of ||
+        !fr->factors || !fr->collected || !fr->load_factors || !fr->mass || !fr->mass_lu || !fr->node_of ||
         !fr->mass_pivots) {
         frames_destroy(fr);
         return NULL;

@@ -19,6 +19,14 @@
  * distributed load, BODY_RECORD per body, MOMENT_RECORD per concentrated moment (the moment
  * loads, then the torque motors' moments) and
  * SERVO_RECORD per servo (the X-macros of stepper_layout.h).
+ *
+ * Driven clamps: on an element of a rotated node every machine takes the full state
+ * (machine_state) and gives back T^T f and T^T B T (machine_deposit, servo_term), at the time
+ * of its forces (t, or t + h/2 in the energy-conserving step), as MachineProblem does; the
+ * mass-proportional damping is then alpha M V element by element, V = T D v + T' q_t; and the
+ * works are F . (Q1 - Q0) and F . V in full coordinates (frames_work_gap, frames_power_gap).
+ * The matrices are the Python loop's, T^T (c_a M_b + c_v C + c_q K) T: like it, they leave out
+ * what the frames' terms T' q_t and 2 T' v_t + T'' q_t of V and A add to the derivatives.
  */
 #ifndef ANCF_STEPPER_MACHINES_H
 #define ANCF_STEPPER_MACHINES_H
@@ -123,6 +131,40 @@ static void scatter_weighted(const Stepper *s, const int64_t *rows, double weigh
     scatter(s, rows, values, block, scale, vector, matrix);
 }
 
+/* The full state of one element for its machines at t (e, and ed, edd unless NULL, from the
+ * reduced x, v, a; v, a NULL: zero rates): gathered, then turned with the drives on an element
+ * of a driven clamp's node (frames_full_state). */
+static void machine_state(const Model *m, int64_t element, double t, const double *x,
+                          const double *v, const double *a, double *e, double *ed, double *edd)
+{
+    gather(m, element, 1, x, e);
+    if (ed) {
+        gather_rates(m, element, 1, v ? v : m->machines->zero, ed);
+    }
+    if (edd) {
+        gather_rates(m, element, 1, a ? a : m->machines->zero, edd);
+    }
+    if (m->frames) {
+        frames_at(m->frames, m->profiles, t);
+        frames_full_state(m->frames, element, e, ed, edd);
+    }
+}
+
+/* vector += weight x an element's force (full coordinates) and matrix += scale x its block,
+ * turned back into the drives' frames on an element of a driven clamp's node (T^T f, T^T B T,
+ * at the frames' time of machine_state). */
+static void machine_deposit(const Stepper *s, int64_t element, double weight, double *force,
+                            double *block, double scale, double *vector, double *matrix)
+{
+    Frames *fr = s->model->frames;
+    if (fr) {
+        frames_collect(fr, &element, 1, weight, force);
+        frames_project(fr, element, force, matrix ? block : NULL);
+    }
+    scatter_weighted(s, s->model->map + element * N_DOF, weight, force, block, scale, vector,
+                     matrix);
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* servos: a spring on the angle error, a damper on its rate (core/motors.py) */
 
@@ -148,24 +190,30 @@ static void servo_term(const Stepper *s, const double *record, const double *x, 
     const int64_t size = pair ? PAIR : N_DOF;
     const int64_t *rows[2] = {m->map + (pair ? element_a : element_b) * N_DOF,
                               m->map + element_b * N_DOF};
-    const double *zero = ms->zero;
     if (pair) {
-        gather(m, element_a, 1, x, e);
-        gather(m, element_b, 1, x, e + N_DOF);
-        gather_rates(m, element_a, 1, v ? v : zero, ed);
-        gather_rates(m, element_b, 1, v ? v : zero, ed + N_DOF);
+        machine_state(m, element_a, t, x, v, NULL, e, ed, NULL);
+        machine_state(m, element_b, t, x, v, NULL, e + N_DOF, ed + N_DOF, NULL);
         ms->servo(1, e, ed, record + SERVO_POSITION_A, m->length + element_a, e + N_DOF,
                   ed + N_DOF, record + SERVO_POSITION_B, m->length + element_b, &stiffness,
                   &damping, &angle, &rate, force, state, matrix ? velocity : NULL,
                   matrix ? jacobian : NULL);
     } else {
-        gather(m, element_b, 1, x, e);
-        gather_rates(m, element_b, 1, v ? v : zero, ed);
+        machine_state(m, element_b, t, x, v, NULL, e, ed, NULL);
         ms->servo_ground(1, e, ed, record + SERVO_POSITION_B, m->length + element_b, &stiffness,
                          &damping, &angle, &rate, force, state, matrix ? velocity : NULL,
                          matrix ? jacobian : NULL);
     }
     const int64_t parts = pair ? 2 : 1;
+    if (m->frames) { /* a servo on an element of a driven clamp's node */
+        const int64_t elements[2] = {pair ? element_a : element_b, element_b};
+        frames_collect(m->frames, elements, parts, weight, force);
+        if (matrix) {
+            for (int64_t k = 0; k < size * size; ++k) {
+                velocity[k] = c_v * velocity[k] + c_q * jacobian[k];
+            }
+        }
+        frames_project_parts(m->frames, elements, parts, force, matrix ? velocity : NULL);
+    }
     for (int64_t p = 0; p < parts; ++p) {
         for (int64_t d = 0; d < N_DOF; ++d) {
             const int64_t row = rows[p][d];
@@ -189,7 +237,8 @@ static void servo_term(const Stepper *s, const double *record, const double *x, 
                     if (col >= 0) {
                         const int64_t k = (p * N_DOF + d) * size + r * N_DOF + c;
                         matrix[band_slot(&s->band, row, col)] +=
-                            weight * (c_v * velocity[k] + c_q * jacobian[k]);
+                            weight * (m->frames ? velocity[k]
+                                                : c_v * velocity[k] + c_q * jacobian[k]);
                     }
                 }
             }
@@ -201,7 +250,8 @@ static void servo_term(const Stepper *s, const double *record, const double *x, 
 /* the configuration forces: follower and local distributed loads, body gravity, torque
  * motors and servo springs */
 
-static void machines_body_gravity(Stepper *s, const double *x, double *f, double *matrix);
+static void machines_body_gravity(Stepper *s, const double *x, double t, double *f,
+                                  double *matrix);
 
 /* Adds to f the loads' contribution (minus their generalized forces) at x, t; with a matrix,
  * minus their Jacobians. with_gravity: the bodies' gravity too. */
@@ -216,40 +266,41 @@ static void machines_configuration(Stepper *s, const double *x, double t, int wi
         const int64_t element = (int64_t)record[FOLLOWER_ELEMENT];
         const double factor = profile_at(m->profiles, (int64_t)record[FOLLOWER_PROFILE], t);
         const double ft = factor * record[FOLLOWER_FORCE_T], fn = factor * record[FOLLOWER_FORCE_N];
-        gather(m, element, 1, x, e);
+        machine_state(m, element, t, x, NULL, NULL, e, NULL, NULL);
         ms->follower(1, e, record + FOLLOWER_POSITION, m->length + element, &ft, &fn, force,
                      matrix ? jacobian : NULL);
-        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+        machine_deposit(s, element, -1.0, force, jacobian, -1.0, f, matrix);
     }
     for (int64_t k = 0; k < ms->line_elements; ++k) {
         const double *record = ms->line_data + k * LINE_RECORD;
         const int64_t element = (int64_t)record[LINE_ELEMENT];
         const double factor = profile_at(m->profiles, (int64_t)record[LINE_PROFILE], t);
         const double qt = factor * record[LINE_LOAD_T], qn = factor * record[LINE_LOAD_N];
-        gather(m, element, 1, x, e);
+        machine_state(m, element, t, x, NULL, NULL, e, NULL, NULL);
         ms->line(1, e, m->length + element, &qt, &qn, force, matrix ? jacobian : NULL);
-        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+        machine_deposit(s, element, -1.0, force, jacobian, -1.0, f, matrix);
     }
     if (with_gravity && (ms->gravity_x != 0.0 || ms->gravity_y != 0.0)) {
-        machines_body_gravity(s, x, f, matrix);
+        machines_body_gravity(s, x, t, f, matrix);
     }
     for (int64_t k = 0; k < ms->moments; ++k) { /* moment loads, torque motors: minus them */
         const double *record = ms->moment_data + k * MOMENT_RECORD;
         const int64_t element = (int64_t)record[MOMENT_ELEMENT];
         const double moment =
             record[MOMENT_SCALE] * profile_at(m->profiles, (int64_t)record[MOMENT_PROFILE], t);
-        gather(m, element, 1, x, e);
+        machine_state(m, element, t, x, NULL, NULL, e, NULL, NULL);
         ms->moment(1, e, record + MOMENT_POSITION, m->length + element, &moment, force,
                    matrix ? jacobian : NULL);
-        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+        machine_deposit(s, element, -1.0, force, jacobian, -1.0, f, matrix);
     }
     for (int64_t k = 0; k < ms->servos; ++k) {
         servo_term(s, ms->servo_data + k * SERVO_RECORD, x, NULL, t, 1, 1.0, 0.0, 1.0, f, matrix);
     }
 }
 
-/* Adds to f minus the bodies' gravity forces at x; with a matrix, minus their Jacobians. */
-static void machines_body_gravity(Stepper *s, const double *x, double *f, double *matrix)
+/* Adds to f minus the bodies' gravity forces at x, t; with a matrix, minus their Jacobians. */
+static void machines_body_gravity(Stepper *s, const double *x, double t, double *f,
+                                  double *matrix)
 {
     const Model *m = s->model;
     const Machines *ms = m->machines;
@@ -257,11 +308,11 @@ static void machines_body_gravity(Stepper *s, const double *x, double *f, double
     for (int64_t k = 0; k < ms->bodies; ++k) {
         const double *record = ms->body_data + k * BODY_RECORD;
         const int64_t element = (int64_t)record[BODY_ELEMENT];
-        gather(m, element, 1, x, e);
+        machine_state(m, element, t, x, NULL, NULL, e, NULL, NULL);
         ms->gravity(1, e, record + BODY_POSITION, m->length + element, record + BODY_MASS,
                     record + BODY_OFFSET_T, record + BODY_OFFSET_N, &ms->gravity_x,
                     &ms->gravity_y, force, matrix ? jacobian : NULL);
-        scatter_weighted(s, m->map + element * N_DOF, -1.0, force, jacobian, -1.0, f, matrix);
+        machine_deposit(s, element, -1.0, force, jacobian, -1.0, f, matrix);
     }
 }
 
@@ -292,6 +343,10 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
     const double c_v = coefficients ? coefficients[1] : 0.0;
     const double c_q = coefficients ? coefficients[2] : 0.0;
     double *block_matrix = coefficients ? matrix : NULL;
+    Frames *fr = m->frames;
+    if (fr) {
+        frames_at(fr, m->profiles, t);
+    }
     if (ms->damped) {
         double e[BLOCK * N_DOF], ed[BLOCK * N_DOF], force[BLOCK * N_DOF];
         double damping[BLOCK * N_DOF * N_DOF], stiffness[BLOCK * N_DOF * N_DOF];
@@ -299,6 +354,9 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
             const int64_t count = min64(BLOCK, m->ne - first);
             gather(m, first, count, x, e);
             gather_rates(m, first, count, v, ed);
+            for (int64_t b = 0; fr && b < count; ++b) {
+                frames_full_state(fr, first + b, e + b * N_DOF, ed + b * N_DOF, NULL);
+            }
             ms->damping(count, e, ed, m->length + first, m->youngs_modulus + first,
                         m->area + first, m->second_moment + first, ms->axial_time + first,
                         ms->bending_time + first, force, block_matrix ? damping : NULL,
@@ -311,8 +369,8 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
                                    c_q * stiffness[b * N_DOF * N_DOF + i];
                     }
                 }
-                scatter_weighted(s, m->map + (first + b) * N_DOF, weight, force + b * N_DOF,
-                                 block, 1.0, r, block_matrix);
+                machine_deposit(s, first + b, weight, force + b * N_DOF, block, 1.0, r,
+                                block_matrix);
             }
         }
     }
@@ -322,7 +380,26 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
                        block_matrix);
         }
     }
-    if (ms->mass_damping > 0.0) {
+    if (ms->mass_damping > 0.0 && fr) { /* alpha M V, V = T D v + T' q_t, element by element */
+        for (int64_t k = 0; k < m->ne; ++k) {
+            const double *mass = m->element_mass + k * N_DOF * N_DOF;
+            double e[N_DOF], ed[N_DOF], force[N_DOF], block[N_DOF * N_DOF];
+            machine_state(m, k, t, x, v, NULL, e, ed, NULL);
+            for (int64_t i = 0; i < N_DOF; ++i) {
+                double sum = 0.0;
+                for (int64_t j = 0; j < N_DOF; ++j) {
+                    sum += mass[i * N_DOF + j] * ed[j];
+                }
+                force[i] = ms->mass_damping * sum;
+            }
+            if (block_matrix) {
+                for (int64_t i = 0; i < N_DOF * N_DOF; ++i) {
+                    block[i] = c_v * ms->mass_damping * mass[i];
+                }
+            }
+            machine_deposit(s, k, weight, force, block, 1.0, r, block_matrix);
+        }
+    } else if (ms->mass_damping > 0.0) {
         model_mass_times(s, v, ms->work);
         for (int64_t i = 0; i < s->n; ++i) {
             r[i] += weight * ms->mass_damping * ms->work[i];
@@ -336,9 +413,10 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
         const int64_t element = (int64_t)record[BODY_ELEMENT];
         double e[N_DOF], ed[N_DOF], edd[N_DOF], force[N_DOF], block[N_DOF * N_DOF];
         double mass[N_DOF * N_DOF], damping[N_DOF * N_DOF], stiffness[N_DOF * N_DOF];
-        gather(m, element, 1, x, e);
-        gather_rates(m, element, 1, v, ed);
-        gather_rates(m, element, 1, a ? a : ms->zero, edd);
+        machine_state(m, element, t, x, v, a, e, ed, a ? edd : NULL);
+        if (!a) {
+            memset(edd, 0, sizeof edd);
+        }
         const int want = block_matrix != NULL || a == NULL;
         ms->inertia(1, e, ed, edd, record + BODY_POSITION, m->length + element,
                     record + BODY_MASS, record + BODY_INERTIA, record + BODY_OFFSET_T,
@@ -358,12 +436,13 @@ static void machines_dynamic(Stepper *s, const double *x, const double *v, const
                 block[i] = c_a * mass[i] + c_v * damping[i] + c_q * stiffness[i];
             }
         }
-        scatter_weighted(s, m->map + element * N_DOF, weight, force, block, 1.0, r, block_matrix);
+        machine_deposit(s, element, weight, force, block, 1.0, r, block_matrix);
     }
 }
 
-/* The LU of M + M_b(x) into total_lu (kept for point masses, whose M_b is constant). */
-static int machines_factor_mass(Stepper *s, const double *x)
+/* The LU of M + M_b(x) at t into total_lu (kept for point masses, whose M_b is constant,
+ * without driven clamps; with them the beams' mass at t, frames_mass, is assembled first). */
+static int machines_factor_mass(Stepper *s, const double *x, double t)
 {
     const Model *m = s->model;
     Machines *ms = m->machines;
@@ -376,11 +455,14 @@ static int machines_factor_mass(Stepper *s, const double *x)
         const double *record = ms->body_data + k * BODY_RECORD;
         const int64_t element = (int64_t)record[BODY_ELEMENT];
         double e[N_DOF], force[N_DOF], mass[N_DOF * N_DOF], zero[N_DOF] = {0.0};
-        gather(m, element, 1, x, e);
+        machine_state(m, element, t, x, NULL, NULL, e, NULL, NULL);
         const double no_damping = 0.0;
         ms->inertia(1, e, zero, zero, record + BODY_POSITION, m->length + element,
                     record + BODY_MASS, record + BODY_INERTIA, record + BODY_OFFSET_T,
                     record + BODY_OFFSET_N, &no_damping, force, mass, NULL, NULL);
+        if (m->frames) {
+            frames_project(m->frames, element, NULL, mass);
+        }
         const int64_t *rows = m->map + element * N_DOF;
         for (int64_t d = 0; d < N_DOF; ++d) {
             for (int64_t c = 0; c < N_DOF; ++c) {
@@ -399,9 +481,9 @@ static int machines_factor_mass(Stepper *s, const double *x)
 /* ------------------------------------------------------------------------------------------ */
 /* energies and work */
 
-/* Kinetic and gravity energy of the bodies at (x, v). */
-static void machines_energies(Stepper *s, const double *x, const double *v, double *kinetic,
-                              double *gravity)
+/* Kinetic and gravity energy of the bodies at (x, v, t). */
+static void machines_energies(Stepper *s, const double *x, const double *v, double t,
+                              double *kinetic, double *gravity)
 {
     const Model *m = s->model;
     const Machines *ms = m->machines;
@@ -410,8 +492,7 @@ static void machines_energies(Stepper *s, const double *x, const double *v, doub
         const double *record = ms->body_data + k * BODY_RECORD;
         const int64_t element = (int64_t)record[BODY_ELEMENT];
         double e[N_DOF], ed[N_DOF], energy[5];
-        gather(m, element, 1, x, e);
-        gather_rates(m, element, 1, v, ed);
+        machine_state(m, element, t, x, v, NULL, e, ed, NULL);
         ms->energy(1, e, ed, record + BODY_POSITION, m->length + element, record + BODY_MASS,
                    record + BODY_INERTIA, record + BODY_OFFSET_T, record + BODY_OFFSET_N,
                    &ms->gravity_x, &ms->gravity_y, energy);
@@ -420,30 +501,109 @@ static void machines_energies(Stepper *s, const double *x, const double *v, doub
     }
 }
 
+/* Works with driven clamps. The reduced f = D^T T(tau)^T F of a full force F at the frames of
+ * tau misses, in f . (q1 - q0), the turning of the rotated pairs: F . (Q1 - Q0) is that plus
+ * sum_j F_j . (R1 w1 - R0 w0 - R_tau (w1 - w0)) (w_j a node's pair in its drive's frame), and
+ * F . V = f . v + sum_j F_j . (T' q_t)_j. The F_j are collected while the forces are summed
+ * (frames_collect, frames_applied) between frames_gather_start and the gaps below. */
+
+/* The pair w of rotated node j in its drive's frame at the reduced state x. */
+static void frames_pair(const Model *m, int64_t j, const double *x, double *w)
+{
+    const double *record = m->frames->records + j * FRAME_RECORD;
+    const int64_t slot =
+        (int64_t)record[FRAME_ELEMENT_A] * N_DOF + (int64_t)record[FRAME_LOCAL_A];
+    for (int64_t i = 0; i < 2; ++i) {
+        const int64_t row = m->map[slot + i];
+        w[i] = (row >= 0 ? x[row] : 0.0) + m->offset[slot + i];
+    }
+}
+
+/* Starts collecting the full forces on the rotated pairs (none without driven clamps). */
+static void frames_gather_start(const Model *m)
+{
+    if (m->frames) {
+        memset(m->frames->collected, 0, (size_t)(2 * m->frames->count) * sizeof(double));
+        m->frames->collect = 1;
+    }
+}
+
+/* sum_j F_j . (R1 w1 - R0 w0 - R_tau (w1 - w0)) of the collected F_j; stops collecting. */
+static double frames_work_gap(const Model *m, const double *q0, double t0, const double *q1,
+                              double t1, double tau)
+{
+    Frames *fr = m->frames;
+    if (!fr) {
+        return 0.0;
+    }
+    fr->collect = 0;
+    double gap = 0.0;
+    for (int64_t j = 0; j < fr->count; ++j) {
+        double w0[2], w1[2], dw[2], p0[2], p1[2], pt[2];
+        frames_pair(m, j, q0, w0);
+        frames_pair(m, j, q1, w1);
+        dw[0] = w1[0] - w0[0], dw[1] = w1[1] - w0[1];
+        frames_at(fr, m->profiles, t0);
+        turn2(fr->rotation + 4 * j, 0, w0, p0);
+        frames_at(fr, m->profiles, t1);
+        turn2(fr->rotation + 4 * j, 0, w1, p1);
+        frames_at(fr, m->profiles, tau);
+        turn2(fr->rotation + 4 * j, 0, dw, pt);
+        const double *c = fr->collected + 2 * j;
+        gap += c[0] * (p1[0] - p0[0] - pt[0]) + c[1] * (p1[1] - p0[1] - pt[1]);
+    }
+    return gap;
+}
+
+/* sum_j F_j . (T' q_t)_j of the collected F_j at the state x at t; stops collecting. */
+static double frames_power_gap(const Model *m, const double *x, double t)
+{
+    Frames *fr = m->frames;
+    if (!fr) {
+        return 0.0;
+    }
+    fr->collect = 0;
+    frames_at(fr, m->profiles, t);
+    double gap = 0.0;
+    for (int64_t j = 0; j < fr->count; ++j) {
+        double w[2], turned[2], rate[2];
+        frames_pair(m, j, x, w);
+        turn2(fr->rotation + 4 * j, 0, w, turned);
+        turn2(fr->first + 4 * j, 0, turned, rate);
+        gap += fr->collected[2 * j] * rate[0] + fr->collected[2 * j + 1] * rate[1];
+    }
+    return gap;
+}
+
 /* Work of the follower and local distributed loads, the moments and the servo springs over a
- * step (trapezoidal rule). */
+ * step (trapezoidal rule, F . (Q1 - Q0) in full coordinates as the Python loop sums it). */
 static double machines_work(Stepper *s, const double *q0, double t0, const double *q1, double t1)
 {
     const Machines *ms = s->model->machines;
     if (ms->followers == 0 && ms->line_elements == 0 && ms->moments == 0 && ms->servos == 0) {
         return 0.0;
     }
-    memset(ms->work, 0, (size_t)s->n * sizeof(double));
-    machines_configuration(s, q0, t0, 0, ms->work, NULL);
-    machines_configuration(s, q1, t1, 0, ms->work, NULL);
+    const Model *m = s->model;
     double sum = 0.0;
-    for (int64_t i = 0; i < s->n; ++i) {
-        sum += ms->work[i] * (q1[i] - q0[i]);
+    for (int side = 0; side < 2; ++side) {
+        memset(ms->work, 0, (size_t)s->n * sizeof(double));
+        frames_gather_start(m);
+        machines_configuration(s, side ? q1 : q0, side ? t1 : t0, 0, ms->work, NULL);
+        sum += frames_work_gap(m, q0, t0, q1, t1, side ? t1 : t0);
+        for (int64_t i = 0; i < s->n; ++i) {
+            sum += ms->work[i] * (q1[i] - q0[i]);
+        }
     }
     return -0.5 * sum;
 }
 
 /* Work of the damping forces over a step: at the midpoint (energy-conserving), or by the
- * trapezoidal rule over its ends (MachineProblem.dissipated_work). */
+ * trapezoidal rule over its ends (MachineProblem.dissipated_work, in full coordinates). */
 static double machines_dissipated(Stepper *s, const double *q0, const double *v0,
                                   const double *q1, const double *v1, double t0, double t1)
 {
-    Machines *ms = s->model->machines;
+    const Model *m = s->model;
+    Machines *ms = m->machines;
     if (!ms->damped && ms->mass_damping <= 0.0 && !ms->servo_dampers) {
         return 0.0;
     }
@@ -456,8 +616,9 @@ static double machines_dissipated(Stepper *s, const double *q0, const double *v0
             ms->v_mid[i] = (q1[i] - q0[i]) / h;
             force[i] = 0.0;
         }
+        frames_gather_start(m);
         machines_dynamic(s, ms->q_mid, ms->v_mid, NULL, 0.5 * (t0 + t1), NULL, 1.0, force, NULL);
-        double sum = 0.0;
+        double sum = frames_work_gap(m, q0, t0, q1, t1, 0.5 * (t0 + t1));
         for (int64_t i = 0; i < n; ++i) {
             sum += force[i] * (q1[i] - q0[i]);
         }
@@ -467,9 +628,11 @@ static double machines_dissipated(Stepper *s, const double *q0, const double *v0
     const double *states[2][2] = {{q0, v0}, {q1, v1}};
     for (int side = 0; side < 2; ++side) {
         memset(force, 0, (size_t)n * sizeof(double));
+        frames_gather_start(m);
         machines_dynamic(s, states[side][0], states[side][1], NULL, side ? t1 : t0, NULL, 1.0,
                          force, NULL);
-        total += dot(force, states[side][1], n);
+        total += dot(force, states[side][1], n) + frames_power_gap(m, states[side][0],
+                                                                   side ? t1 : t0);
     }
     return 0.5 * h * total;
 }

@@ -279,7 +279,7 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
     }
     if (m->machines && m->machines->bodies > 0) {
         const Machines *ms = m->machines;
-        if (machines_factor_mass(s, q) != 0) {
+        if (machines_factor_mass(s, q, t) != 0) {
             for (int64_t i = 0; i < s->n; ++i) {
                 out[i] = NAN; /* a singular mass matrix: the callers see a non-finite state */
             }
@@ -439,7 +439,7 @@ static void model_energies(Stepper *s, const double *q, const double *v, double 
     *potential = strain - dot(m->gravity, q, s->n);
     if (m->machines && m->machines->bodies > 0) {
         double body_kinetic, body_gravity;
-        machines_energies(s, q, v, &body_kinetic, &body_gravity);
+        machines_energies(s, q, v, t, &body_kinetic, &body_gravity);
         *kinetic += body_kinetic;
         *potential += body_gravity;
     }
@@ -454,9 +454,12 @@ static double model_applied_work(Stepper *s, const double *q0, double t0, const 
     if (m->loads == 0) {
         return machines;
     }
+    frames_gather_start(m);
     applied_force(s, t0, 0, m->power0);
+    double sum = frames_work_gap(m, q0, t0, q1, t1, t0);
+    frames_gather_start(m);
     applied_force(s, t1, 0, m->power1);
-    double sum = 0.0;
+    sum += frames_work_gap(m, q0, t0, q1, t1, t1);
     for (int64_t i = 0; i < s->n; ++i) {
         sum += (m->power0[i] + m->power1[i]) * (q1[i] - q0[i]);
     }
