@@ -18,6 +18,11 @@ from dataclasses import asdict, dataclass, replace
 
 from ancf_runtime import Beam, Formulation, Joint, Model, Rotation, System, load_scene
 from ancf_runtime.app.scene import Scene
+from ancf_runtime.core.bodies import Body
+from ancf_runtime.core.damping import Damping
+from ancf_runtime.core.model import Load, Point
+from ancf_runtime.core.motors import Motor
+from ancf_runtime.core.profiles import Constant
 
 from . import REPO_ROOT
 
@@ -337,3 +342,62 @@ def soft_chain(
             model.add_joint(Joint("revolute", previous.end_point, beam.start_point))
         previous = beam
     return System(model, backend)
+
+
+#: The spinning beams' material: rho A = 1 kg/m, EA = 1e4 N, EI = 1 N m^2 (1 m long).
+SPIN = dict(density=1000.0, youngs_modulus=1e7, area=1e-3, second_moment=1e-7)
+
+
+def spinning_beam(
+    omega: float,
+    elements: int = 4,
+    *,
+    stretch: bool = True,
+    block: tuple[float, float] | None = None,
+) -> System:
+    """A 1 m beam of SPIN driven at theta = omega t by a clamp, started in the rigid rotation,
+    no gravity, axial Kelvin-Voigt damping tau = 0.01 s (a damping ratio of 0.8 on the 25 Hz
+    axial mode) to let the axial vibration of the unstretched start die out; block (mass kg,
+    arc length m): a point mass on the beam. No scene describes it."""
+    beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), elements, **SPIN, damping=Damping(axial=0.01))
+    joint = Joint("clamp", beam.start_point, rotation=Rotation("constant", omega), stretch=stretch)
+    bodies = [] if block is None else [Body("block", Point("beam", block[1]), block[0])]
+    return System(
+        Model(beams=[beam], joints=[joint], bodies=bodies, initial_angular_velocity=omega)
+    )
+
+
+def driven_machines(
+    damped: bool = False,
+    mass_damping: float = 0.0,
+    loads: bool = False,
+    bodies: bool = False,
+    motors: bool = False,
+) -> System:
+    """A one-element beam of SPIN under gravity, spun up to 3 rad/s in 0.5 s by a driven clamp,
+    with machines on that element: Kelvin-Voigt damping (tau 0.01 s axial, 0.005 s bending),
+    mass-proportional damping alpha (1/s), and at s = 0.6 m (inside the element, where the
+    points couple with the turning root slope) loads (a point force, a follower force, a
+    moment, a global and a local distributed load), a rigid body (offset, rotary inertia) and
+    motors (a torque from the root, a damped servo to the ground). No scene describes it."""
+    damping = Damping(axial=0.01, bending=0.005) if damped else None
+    beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), 1, **SPIN, damping=damping)
+    joint = Joint("clamp", beam.start_point, rotation=Rotation("spin-up", 3.0, 0.5))
+    at = Point("beam", 0.6)
+    model = Model(beams=[beam], joints=[joint], gravity=(0.0, -GRAVITY), mass_damping=mass_damping)
+    if loads:
+        model.loads = [
+            Load("force", at, (0.0, -2.0)),
+            Load("follower", at, (0.5, -1.0)),
+            Load("moment", at, 0.3),
+            Load("distributed", None, (0.0, -1.0), beam="beam"),
+            Load("distributed", None, (0.2, -1.0), beam="beam", frame="local"),
+        ]
+    if bodies:
+        model.bodies = [Body("block", at, 0.2, inertia=1e-3, offset=(0.05, 0.01))]
+    if motors:
+        model.motors = [
+            Motor("torque", at, base=beam.start_point, torque=Constant(0.1)),
+            Motor("servo", at, angle=Constant(0.1), stiffness=5.0, damping=0.5),
+        ]
+    return System(model)

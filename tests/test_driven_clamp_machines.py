@@ -14,49 +14,11 @@ import numpy as np
 import pytest
 from conftest import needs_compiler
 
-from ancf_runtime import Beam, DynamicOptions, Joint, Model, Probe, Rotation, System, run_dynamic
-from ancf_runtime.core.bodies import Body
-from ancf_runtime.core.damping import Damping
-from ancf_runtime.core.model import Load, Point
-from ancf_runtime.core.motors import Motor
-from ancf_runtime.core.profiles import Constant
+from ancf_runtime import DynamicOptions, Probe, System, run_dynamic
 from ancf_runtime.solvers.cengine import library
+from benchmarks.cases import driven_machines, spinning_beam
 
-SPIN = dict(density=1000.0, youngs_modulus=1e7, area=1e-3, second_moment=1e-7)  # rho A = 1 kg/m
 INTEGRATORS = ["generalized-alpha", "energy-conserving", "rk4"]
-
-
-def _spun_up(
-    damped: bool = False,
-    mass_damping: float = 0.0,
-    loads: bool = False,
-    bodies: bool = False,
-    motors: bool = False,
-    elements: int = 1,
-) -> System:
-    """A 1 m beam (EA = 1e4 N, EI = 1 N m^2) under gravity, spun up to 3 rad/s in 0.5 s by a
-    driven clamp, with the machines asked for at s = 0.6 m."""
-    damping = Damping(axial=0.01, bending=0.005) if damped else None
-    beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), elements, **SPIN, damping=damping)
-    joint = Joint("clamp", beam.start_point, rotation=Rotation("spin-up", 3.0, 0.5))
-    at = Point("beam", 0.6)
-    model = Model(beams=[beam], joints=[joint], gravity=(0.0, -9.81), mass_damping=mass_damping)
-    if loads:
-        model.loads = [
-            Load("force", at, (0.0, -2.0)),
-            Load("follower", at, (0.5, -1.0)),
-            Load("moment", at, 0.3),
-            Load("distributed", None, (0.0, -1.0), beam="beam"),
-            Load("distributed", None, (0.2, -1.0), beam="beam", frame="local"),
-        ]
-    if bodies:
-        model.bodies = [Body("block", at, 0.2, inertia=1e-3, offset=(0.05, 0.01))]
-    if motors:
-        model.motors = [
-            Motor("torque", at, base=beam.start_point, torque=Constant(0.1)),
-            Motor("servo", at, angle=Constant(0.1), stiffness=5.0, damping=0.5),
-        ]
-    return System(model)
 
 
 def _both(system: System, integrator: str):
@@ -89,7 +51,7 @@ def test_a_damped_beam_spun_up_by_its_clamp_runs_in_c_as_in_the_python_loop(inte
     """Kelvin-Voigt (axial and bending) and mass-proportional damping on the driven element:
     measured 0 (generalized-alpha, the same arithmetic), 1.1e-13 (energy-conserving) and
     1.7e-18 (RK4) of |q| apart, the dissipated work to 6e-14 of max T."""
-    c, python = _both(_spun_up(damped=True, mass_damping=0.5), integrator)
+    c, python = _both(driven_machines(damped=True, mass_damping=0.5), integrator)
     _assert_same(c, python, ("dissipated",))
 
 
@@ -99,7 +61,7 @@ def test_loads_on_the_driven_element_run_in_c_as_in_the_python_loop(integrator: 
     """A point force, a follower force, a moment and a global and a local distributed load on
     the driven element: measured 2.3e-12 (generalized-alpha), 4.1e-13 (energy-conserving) and
     3.5e-18 (RK4) of |q| apart, their work to 2.3e-13 of max T."""
-    c, python = _both(_spun_up(loads=True), integrator)
+    c, python = _both(driven_machines(loads=True), integrator)
     _assert_same(c, python, ("external",))
 
 
@@ -110,9 +72,7 @@ def test_a_body_and_motors_on_the_driven_element_run_in_c_as_in_the_python_loop(
     to the ground on the driven element, with every machine above there too: measured 2.5e-14
     (generalized-alpha) and 5.4e-14 (energy-conserving) of |q| apart, the works to 6e-13 of
     max T."""
-    system = _spun_up(
-        damped=True, mass_damping=0.5, loads=True, bodies=True, motors=True, elements=1
-    )
+    system = driven_machines(damped=True, mass_damping=0.5, loads=True, bodies=True, motors=True)
     c, python = _both(system, integrator)
     _assert_same(c, python, ("external", "dissipated"))
 
@@ -121,9 +81,9 @@ def test_a_body_and_motors_on_the_driven_element_run_in_c_as_in_the_python_loop(
 def test_motors_on_the_driven_element_run_in_c_with_rk4() -> None:
     """RK4 with the motors (measured 6.9e-18 of |q| apart); bodies stay with the Python loop's
     RK4 (machines.unsupported: its stability estimate includes them)."""
-    c, python = _both(_spun_up(motors=True), "rk4")
+    c, python = _both(driven_machines(motors=True), "rk4")
     _assert_same(c, python, ("external", "dissipated"))
-    bodies = _spun_up(bodies=True)
+    bodies = driven_machines(bodies=True)
     options = DynamicOptions(integrator="rk4", time_step=1e-5, end_time=0.02, adaptive=False)
     assert "rk4 with bodies" in library.unsupported_reason(bodies, options)
 
@@ -137,15 +97,8 @@ def test_a_damped_spinning_beam_with_a_block_settles_to_the_centripetal_pull_in_
     |r'| - 1 at N / EA (measured 5.5 % over: the jump of N at the block, inside an element, is
     beyond the cubic element)."""
     omega, mass, radius, ea = 10.0, 1.0, 0.3, 1e4
-    beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), 2, **SPIN, damping=Damping(axial=0.01))
-    joint = Joint("clamp", beam.start_point, rotation=Rotation("constant", omega))
-    model = Model(
-        beams=[beam],
-        joints=[joint],
-        bodies=[Body("block", Point("beam", radius), mass)],
-        initial_angular_velocity=omega,
-    )
-    system = System(model)
+    system = spinning_beam(omega, 2, block=(mass, radius))
+    beam = system.model.beams[0]
     options = DynamicOptions(
         time_step=1e-3, end_time=1.0, spectral_radius=0.5, adaptive=False, engine="c"
     )

@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 from conftest import needs_compiler
 
-from ancf_runtime import Beam, DynamicOptions, Joint, Model, Probe, Rotation, System, run_dynamic
-from ancf_runtime.core.damping import Damping
+from ancf_runtime import DynamicOptions, Joint, Probe, Rotation, System, run_dynamic
 from ancf_runtime.core.errors import ModelError
 from ancf_runtime.core.model import Point
 from ancf_runtime.core.profiles import Constant, Harmonic, RestToRest
@@ -160,19 +159,6 @@ def test_a_constant_angle_is_a_plain_clamp(integrator: str) -> None:
     assert np.abs(rigid.probes["tip"] - plain.probes["tip"]).max() < 1e-3
 
 
-SPIN = dict(density=1000.0, youngs_modulus=1e7, area=1e-3, second_moment=1e-7)  # rho A = 1 kg/m
-
-
-def _spinning(stretch: bool, omega: float) -> System:
-    """A 1 m beam (EA = 1e4 N, EI = 1 N m^2) driven at theta = omega t, started in the rigid
-    rotation at omega, without gravity. Axial Kelvin-Voigt damping (tau = 0.01 s, a damping
-    ratio of 0.8 on the 25 Hz axial mode) lets the axial vibration that the start from the
-    unstretched rigid rotation sets off die out; it does no work in the steady spin."""
-    beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), 4, **SPIN, damping=Damping(axial=0.01))
-    joint = Joint("clamp", beam.start_point, rotation=Rotation("constant", omega), stretch=stretch)
-    return System(Model(beams=[beam], joints=[joint], initial_angular_velocity=omega))
-
-
 @pytest.mark.parametrize("stretch", [True, False])
 def test_a_spinning_beam_pulls_its_root_with_the_centripetal_force(stretch: bool) -> None:
     """At omega = 10 rad/s the root carries N = rho A omega^2 L^2 / 2 = 50 N (the centripetal
@@ -180,7 +166,9 @@ def test_a_spinning_beam_pulls_its_root_with_the_centripetal_force(stretch: bool
     = 1.005, the rigid form holds |r'| = 1."""
     omega, rho_a, ea = 10.0, 1.0, 1e4
     centripetal = rho_a * omega**2 / 2
-    result = _run(_spinning(stretch, omega), "generalized-alpha", end=1.0, h=1e-3, rho=0.5)
+    result = _run(
+        cases.spinning_beam(omega, stretch=stretch), "generalized-alpha", end=1.0, h=1e-3, rho=0.5
+    )
     assert result.ok, result.message
     late = result.t > 0.8
     reaction = result.reactions["joint0"][late, :2]

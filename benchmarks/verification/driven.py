@@ -1,7 +1,8 @@
 """Section 5.2: driven clamps as rotated nodes (ancf_runtime/core/frames.py), in the Python loop
 and the C engine: the iteration matrices against finite differences, a constant angle against
-the plain clamp, a spinning beam against its centripetal force and root stretch, and the
-flexible slider-crank in both engines (tests/test_driven_clamps.py asserts the same numbers)."""
+the plain clamp, a spinning beam against its centripetal force and root stretch (with a block
+in C), the flexible slider-crank in both engines and the machines on a driven element in both
+(tests/test_driven_clamps.py and tests/test_driven_clamp_machines.py assert the same numbers)."""
 
 from __future__ import annotations
 
@@ -11,10 +12,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ancf_runtime import Beam, DynamicOptions, Joint, Model, Probe, Rotation, System, run_dynamic
-from ancf_runtime.core.damping import Damping
+from ancf_runtime import DynamicOptions, Joint, Probe, Rotation, System, run_dynamic
 from ancf_runtime.core.profiles import Constant
 from ancf_runtime.core.results import SolverStats
+from ancf_runtime.solvers.cengine import library
 from ancf_runtime.solvers.dynamics.machines import ancf_problem
 
 from .. import cases
@@ -124,18 +125,10 @@ def _spinning(section: Section) -> None:
     centripetal = rho_a * omega**2 / 2
     rows = []
     for stretch in (True, False):
-        beam = Beam(
-            "beam", (0.0, 0.0), (1.0, 0.0), 4, density=1000.0, youngs_modulus=1e7, area=1e-3,
-            second_moment=1e-7, damping=Damping(axial=0.01),
-        )  # fmt: skip
-        joint = Joint(
-            "clamp", beam.start_point, rotation=Rotation("constant", omega), stretch=stretch
-        )
-        model = Model(beams=[beam], joints=[joint], initial_angular_velocity=omega)
+        system = cases.spinning_beam(omega, stretch=stretch)
+        beam = system.model.beams[0]
         options = DynamicOptions(time_step=1e-3, end_time=1.0, spectral_radius=0.5, adaptive=False)
-        result = run_dynamic(
-            System(model), options, (Probe("N", "normal_force", beam.start_point),)
-        )
+        result = run_dynamic(system, options, (Probe("N", "normal_force", beam.start_point),))
         late = result.t > 0.8
         theta = omega * result.t[late]
         outward = np.c_[np.cos(theta), np.sin(theta)]
@@ -164,6 +157,76 @@ def _spinning(section: Section) -> None:
         "rho A omega^2 L^2 / 2 (relative), the root stretch |r'| - 1 (the rigid form: its largest "
         "abs), and against N / EA",
         ["form", "pull / (rho A w^2 L^2/2) - 1", "N(0) / (...) - 1", "|r'(0)| - 1", "vs N/EA"],
+        rows,
+    )
+    mass, radius = 1.0, 0.3
+    system = cases.spinning_beam(omega, 2, block=(mass, radius))
+    options = DynamicOptions(
+        time_step=1e-3, end_time=1.0, spectral_radius=0.5, adaptive=False, engine="c"
+    )
+    result = run_dynamic(system, options)
+    late = result.t > 0.8
+    theta = omega * result.t[late]
+    outward = np.c_[np.cos(theta), np.sin(theta)]
+    pull = -np.einsum("si,si->s", result.reactions["joint0"][late, :2], outward)
+    expected = centripetal + mass * omega**2 * radius
+    root = np.hypot(result.q[late, 2], result.q[late, 3]) - 1.0
+    section.say(
+        f"With a {mass:g} kg block at s = {radius:g} m, on the driven element of a 2-element "
+        f"beam, the same spin runs in the C engine ({result.extra['engine']}): the ground pulls "
+        f"the root with {float(pull.mean()):.4g} N against rho A omega^2 L^2 / 2 + m omega^2 r = "
+        f"{expected:g} N ({float(pull.mean()) / expected - 1:+.2%}, the radii stretch by "
+        f"0.5 .. 0.8 %), and |r'(0)| - 1 = {float(root.mean()):.4g} against N / EA = "
+        f"{expected / ea:g} ({float(root.mean()) / (expected / ea) - 1:+.1%}: the jump of N at "
+        "the block, inside an element, is beyond the cubic element)."
+    )
+
+
+def _machines(section: Section) -> None:
+    """Machines on the driven element in both engines (tests/test_driven_clamp_machines.py)."""
+    rows = []
+    for label, system in (
+        ("Kelvin-Voigt + mass damping", cases.driven_machines(damped=True, mass_damping=0.5)),
+        ("five loads", cases.driven_machines(loads=True)),
+        (
+            "all, a body and two motors",
+            cases.driven_machines(
+                damped=True, mass_damping=0.5, loads=True, bodies=True, motors=True
+            ),
+        ),
+    ):
+        for integrator, h, end in (
+            ("generalized-alpha", 1e-3, 0.3),
+            ("energy-conserving", 1e-3, 0.3),
+            ("rk4", 1e-5, 0.02),
+        ):
+            options = {"integrator": integrator, "time_step": h, "end_time": end, "adaptive": False}
+            if library.unsupported_reason(system, DynamicOptions(**options)):
+                rows.append([label, integrator, "python (rk4 with bodies)", "-", "-", "-"])
+                continue
+            c = run_dynamic(system, DynamicOptions(engine="c", **options))
+            python = run_dynamic(system, DynamicOptions(engine="python", **options))
+            scale = np.abs(python.energy["kinetic"]).max()
+            works = max(
+                np.abs(c.energy[name] - python.energy[name]).max()
+                for name in ("external", "dissipated")
+            )
+            rows.append(
+                [
+                    label,
+                    integrator,
+                    c.extra["engine"],
+                    np.abs(c.q - python.q).max() / np.abs(python.q).max(),
+                    works / scale,
+                    f"{c.stats.newton_iterations} / {python.stats.newton_iterations}",
+                ]
+            )
+    section.table(
+        "Machines on the driven element (a one-element beam spun up to 3 rad/s in 0.5 s under "
+        "gravity, the points at s = 0.6 m inside the element; 0.3 s, RK4 0.02 s): the C engine "
+        "against the Python loop, max |q_C - q_Python| / max |q|, the works (external and "
+        "dissipated) / max T, and the Newton iterations of both",
+        ["machines", "integrator", "engine", "C vs Python", "works", "Newton C / Python"],
         rows,
     )
 
@@ -234,4 +297,5 @@ def section_driven(ctx: Context) -> Section:
     _constant_angle(section)
     _spinning(section)
     _engines(section)
+    _machines(section)
     return section
