@@ -221,6 +221,16 @@ def _machines(section: Section) -> None:
                     f"{c.stats.newton_iterations} / {python.stats.newton_iterations}",
                 ]
             )
+    section.say(
+        "Every machine on an element of a driven clamp's node runs in the C engine as in the "
+        "Python loop (stepper_machines.h): Kelvin-Voigt and mass-proportional damping, point, "
+        "follower, moment and distributed loads, bodies and motors take the node's full state "
+        "(e = T e_t, T v_t + T' e_t, T a_t + 2 T' v_t + T'' e_t) and give back T^T f and "
+        "T^T B T, and the works are summed in full coordinates. Only an angle given as a Python "
+        "callable keeps a driven clamp in the Python loop (cengine/frames.py), and, as without "
+        "driven clamps, RK4 with bodies (cengine/machines.py). The engines part by round-off "
+        "alone: 1e-20 of |q| after the first step, growing over the 300 steps."
+    )
     section.table(
         "Machines on the driven element (a one-element beam spun up to 3 rad/s in 0.5 s under "
         "gravity, the points at s = 0.6 m inside the element; 0.3 s, RK4 0.02 s): the C engine "
