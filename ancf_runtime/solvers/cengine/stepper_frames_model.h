@@ -98,7 +98,7 @@ static void frames_force(Stepper *s, const double *q, const double *v, double t,
     double et[N_DOF], vt[N_DOF], a[N_DOF], f[N_DOF], block[N_DOF * N_DOF];
     const double zero[N_DOF] = {0.0};
     for (int64_t k = 0; k < m->ne; ++k) {
-        if (fr->node_of[2 * k] < 0 && fr->node_of[2 * k + 1] < 0) {
+        if (!frames_hold(fr, k)) {
             continue;
         }
         const double *mass = m->element_mass + k * N_DOF * N_DOF;
@@ -151,7 +151,7 @@ static void frames_energy_residual(Stepper *s, const double *q0, const double *v
         const double *extra = m->extra + k * m->extras;
         double e0[N_DOF], e1[N_DOF], mid[N_DOF], rate0[N_DOF], rate1[N_DOF];
         double g_mid[N_DOF], g1[N_DOF], h_mid[N_DOF * N_DOF], energy[2];
-        const int hit = fr->node_of[2 * k] >= 0 || fr->node_of[2 * k + 1] >= 0;
+        const int hit = frames_hold(fr, k);
         gather(m, k, 1, q0, e0);
         gather(m, k, 1, q1, e1);
         gather_rates(m, k, 1, v0, rate0);
