@@ -373,8 +373,10 @@ def driven_machines(
     loads: bool = False,
     bodies: bool = False,
     motors: bool = False,
+    stretch: bool = True,
 ) -> System:
-    """A one-element beam of SPIN under gravity, spun up to 3 rad/s in 0.5 s by a driven clamp,
+    """A one-element beam of SPIN under gravity, spun up to 3 rad/s in 0.5 s by a driven clamp
+    (stretch False: its rigid form),
     with machines on that element: Kelvin-Voigt damping (tau 0.01 s axial, 0.005 s bending),
     mass-proportional damping alpha (1/s), and at s = 0.6 m (inside the element, where the
     points couple with the turning root slope) loads (a point force, a follower force, a
@@ -382,7 +384,9 @@ def driven_machines(
     motors (a torque from the root, a damped servo to the ground). No scene describes it."""
     damping = Damping(axial=0.01, bending=0.005) if damped else None
     beam = Beam("beam", (0.0, 0.0), (1.0, 0.0), 1, **SPIN, damping=damping)
-    joint = Joint("clamp", beam.start_point, rotation=Rotation("spin-up", 3.0, 0.5))
+    joint = Joint(
+        "clamp", beam.start_point, rotation=Rotation("spin-up", 3.0, 0.5), stretch=stretch
+    )
     at = Point("beam", 0.6)
     model = Model(beams=[beam], joints=[joint], gravity=(0.0, -GRAVITY), mass_damping=mass_damping)
     if loads:

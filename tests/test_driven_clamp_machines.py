@@ -78,6 +78,17 @@ def test_a_body_and_motors_on_the_driven_element_run_in_c_as_in_the_python_loop(
 
 
 @needs_compiler
+def test_every_machine_on_a_rigid_driven_clamp_runs_in_c_as_in_the_python_loop() -> None:
+    """stretch = false (the pair fixed in the drive's frame, no free slope row): the same
+    machines, energy-conserving, measured 2e-14 of |q| apart."""
+    system = driven_machines(
+        damped=True, mass_damping=0.5, loads=True, bodies=True, motors=True, stretch=False
+    )
+    c, python = _both(system, "energy-conserving")
+    _assert_same(c, python, ("external", "dissipated"))
+
+
+@needs_compiler
 def test_motors_on_the_driven_element_run_in_c_with_rk4() -> None:
     """RK4 with the motors (measured 6.9e-18 of |q| apart); bodies stay with the Python loop's
     RK4 (machines.unsupported: its stability estimate includes them)."""
