@@ -41,10 +41,17 @@ def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a - b).max() / np.abs(a).max())
 
 
-def assert_same_run(python: Result, c: Result, bound: float = 1e-9) -> None:
-    """Same samples, statistics and status; states within `bound` relative to max |q|."""
+def assert_same_run(
+    python: Result, c: Result, bound: float = 1e-9, iterations: float = 0.0
+) -> None:
+    """Same samples, statistics and status; states within `bound` relative to max |q|.
+    iterations: the fraction by which the Newton counts may differ (a kept factorization
+    stops at an error left near 1e-13 of the state, where the engines' round-off differs)."""
     assert c.status == python.status and c.message == python.message
-    assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
+    exact = COUNTS[:2] if iterations else COUNTS
+    assert [getattr(c.stats, k) for k in exact] == [getattr(python.stats, k) for k in exact]
+    for k in COUNTS[2:] if iterations else ():
+        assert getattr(c.stats, k) == pytest.approx(getattr(python.stats, k), rel=iterations)
     np.testing.assert_allclose(c.t, python.t, rtol=0, atol=1e-12)
     assert relative_difference(python.q, c.q) < bound
     assert np.all(np.isfinite(c.q))
@@ -55,20 +62,22 @@ def assert_same_run(python: Result, c: Result, bound: float = 1e-9) -> None:
     [
         ("generalized-alpha", "full"),
         ("generalized-alpha", "modified"),
+        ("generalized-alpha", "auto"),
         ("energy-conserving", "full"),
     ],
 )
 def test_c_engine_matches_the_python_loop_over_the_paper_pendulum(
     paper_pendulum, integrator, newton
 ):
-    """2 s at h = 1 ms; measured: q within 8e-13 of max |q|, identical counts."""
+    """2 s at h = 1 ms; measured: q within 8e-13 of max |q|, identical counts (full Newton;
+    with a kept factorization the iteration counts within 0.2 %)."""
     system, arm = paper_pendulum
     probes = (Probe("tip", "position", arm.end_point),)
     python, c = both(
         system, probes, integrator=integrator, newton=newton, time_step=1e-3, end_time=2.0
     )
     assert python.ok and python.stats.steps == 2000
-    assert_same_run(python, c)
+    assert_same_run(python, c, iterations=0.0 if newton == "full" else 2e-3)
     assert np.abs(c.probes["tip"] - python.probes["tip"]).max() < 1e-9 * 1.8
     kinetic = python.energy["kinetic"].max()
     assert np.abs(c.energy["total"] - python.energy["total"]).max() < 1e-9 * kinetic

@@ -231,7 +231,9 @@ def test_newton_failure_cuts_and_counts_steps_then_fails_clearly() -> None:
 def test_modified_newton_reuses_factorizations_and_matches_full_newton(paper_pendulum) -> None:
     system, arm = paper_pendulum
     full = run_dynamic(
-        system, DynamicOptions(time_step=1e-3, end_time=0.5, tolerance=1e-10), tip_probe(arm)
+        system,
+        DynamicOptions(time_step=1e-3, end_time=0.5, tolerance=1e-10, newton="full"),
+        tip_probe(arm),
     )
     modified = run_dynamic(
         system,
@@ -256,9 +258,10 @@ def test_a_fixed_step_that_cannot_resolve_a_fold_stops_with_where_and_why() -> N
     """Generalized-alpha at a fixed h = 1 ms on the 32-element Berzeri-Shabana pendulum: where
     the soft beam folds, no cut step converges (measured: t = 3.50 s). The run stops, says where
     the state is extreme and what to change, and keeps only sound states. With error control
-    (the default) the same run completes (the hard-case suite)."""
+    (the default) the same run completes (the hard-case suite). Full Newton: with auto, the
+    run's Newton path differs at the 1e-13 level and this chaotic run fails at 2.55 s."""
     system, _ = cases.berzeri_pendulum(32)
-    options = DynamicOptions(time_step=1e-3, end_time=6.0, adaptive=False)
+    options = DynamicOptions(time_step=1e-3, end_time=6.0, adaptive=False, newton="full")
     result = run_dynamic(system, options)
     assert result.status == "failed"
     assert "generalized-alpha failed at t = 3.4" in result.message, result.message

@@ -64,7 +64,9 @@ def test_energy_conserving_newton_converges_quadratically_and_keeps_the_energy()
     """Paper pendulum, fixed h = 1 ms: under 3 Newton iterations a step with the exact Jacobian
     of the element-wise discrete gradient (measured 2.93), energy kept to 1e-9 of max T."""
     system, _ = cases.paper_pendulum()
-    options = DynamicOptions(integrator="energy-conserving", time_step=1e-3, end_time=2.0)
+    options = DynamicOptions(
+        integrator="energy-conserving", time_step=1e-3, end_time=2.0, newton="full"
+    )
     result = run_dynamic(system, replace_adaptive(options, False))
     assert result.ok and result.stats.rejected_steps == 0, result.message
     assert result.stats.newton_iterations < 3 * result.stats.steps

@@ -34,7 +34,13 @@ from ..dynamics.implicit import generalized_alpha_parameters
 from ..dynamics.machines import ancf_problem
 from ..dynamics.problem import NOT_FINITE, STRETCH_LIMIT, DynamicProblem, stretch_reason
 from ..dynamics.registry import stepper_class
-from ..dynamics.stepper import CONTRACTION
+from ..dynamics.stepper import (
+    CONTRACTION,
+    KEEP_BELOW,
+    SAME_STEP,
+    kept_tolerance,
+    refresh_cost,
+)
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
@@ -168,6 +174,10 @@ class CStepper:
             cut_fixed=control.CUT_FIXED,
             sliver=control.SLIVER,
             contraction=CONTRACTION,
+            kept_tolerance=kept_tolerance(options.tolerance * stepper.tightening),
+            refresh_cost=refresh_cost(options.newton),
+            keep_below=KEEP_BELOW,
+            same_step=SAME_STEP,
             stretch_limit=STRETCH_LIMIT,
             step_growth=monitor.STEP_GROWTH,
             total_growth=monitor.TOTAL_GROWTH,
@@ -216,7 +226,7 @@ class CStepper:
         config = {
             "n": problem.n,
             "integrator": library.index("integrators", options.integrator),
-            "modified_newton": int(options.newton == "modified"),
+            "modified_newton": int(options.newton != "full"),
             "max_iterations": options.max_iterations,
             "fixed": int(self.fixed),
             "refresh": refresh,

@@ -11,6 +11,7 @@
 #ifndef ANCF_INTEGRATORS_H
 #define ANCF_INTEGRATORS_H
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -32,13 +33,25 @@ static int reject(Stepper *s, int reason, int64_t detail)
 typedef void (*equations_fn)(Stepper *s, const double *q1, double t, double h, double *r,
                              double *matrix);
 
-static int newton(Stepper *s, equations_fn equations, double t, double h, double *q1)
+static int newton_iterate(Stepper *s, equations_fn equations, double t, double h, double *q1,
+                          int reuse, int *kept)
 {
     const int64_t n = s->n;
     double previous = -1.0; /* none yet */
+    *kept = 0;
+    /* the contraction carried from the steps before, more cautious at every step that does
+     * not measure it again (Hairer's eta^0.8: it grows towards 1 as the factorization ages) */
+    if (s->newton_eta >= 0.0) {
+        s->newton_eta = pow(fmax(s->newton_eta, DBL_EPSILON), 0.8);
+    }
+    const double carried = s->newton_eta;
     for (int64_t iteration = 0; iteration < s->max_iterations; ++iteration) {
-        const int refactor = !s->modified || !s->lu_valid || s->lu_h != h;
+        /* a step that differs in its last bits (the engines split sample intervals in their
+         * own round-off) keeps the factorization */
+        const int refactor = !reuse || !s->lu_valid ||
+                             fabs(s->lu_h - h) > s->p[PARAM_SAME_STEP] * h;
         const int fresh = refactor;
+        *kept |= !fresh;
         equations(s, q1, t, h, s->r, refactor ? s->assembly : NULL);
         if (!all_finite(s->r, n)) {
             return reject(s, REASON_RESIDUAL_NOT_FINITE, 0);
@@ -59,6 +72,7 @@ static int newton(Stepper *s, equations_fn equations, double t, double h, double
             s->lu_upper = upper;
             s->lu_valid = 1;
             s->lu_h = h;
+            s->newton_eta = -1.0; /* a new factorization: its rate is unknown */
             s->stats[STAT_FACTORIZATIONS] += 1.0;
         }
         band_solve(&s->band, s->lu, s->pivots, s->lu_upper, s->r);
@@ -67,10 +81,17 @@ static int newton(Stepper *s, equations_fn equations, double t, double h, double
             s->r[i] = -s->r[i]; /* the increment */
         }
         const double size = max_abs(s->r, n);
-        const int has_rate = previous > 0.0; /* Python: previous truthy */
-        const double rate = has_rate ? size / previous : 0.0;
-        if (s->modified && has_rate && rate > s->p[PARAM_CONTRACTION]) {
-            s->lu_valid = 0; /* slow contraction: refactor at the next iteration */
+        double eta = -1.0; /* a kept factorization's error left per unit increment */
+        if (fresh) {
+        } else if (previous > 0.0) { /* the rate of the kept factorization (Python: truthy) */
+            const double rate = size / previous;
+            if (rate > s->p[PARAM_CONTRACTION]) {
+                s->lu_valid = 0; /* slow contraction: refactor at the next iteration */
+            }
+            eta = rate < 1.0 ? rate / (1.0 - rate) : INFINITY;
+            s->newton_eta = eta;
+        } else {
+            eta = carried;
         }
         previous = size;
         for (int64_t i = 0; i < n; ++i) {
@@ -79,14 +100,48 @@ static int newton(Stepper *s, equations_fn equations, double t, double h, double
         if (!all_finite(q1, n)) {
             return reject(s, REASON_ITERATE_NOT_FINITE, 0);
         }
-        const double allowed = s->p[PARAM_TOLERANCE] * fmax(1.0, max_abs(q1, n));
-        if (fresh ? size <= allowed
-                  : has_rate && rate < 1.0 && size * (rate / (1.0 - rate)) <= allowed) {
+        const double scale = fmax(1.0, max_abs(q1, n));
+        if (reuse && size > s->p[PARAM_KEEP_BELOW] * scale) {
+            s->lu_valid = 0; /* far from the solution: Newton's own steps converge faster */
+        }
+        if (fresh) {
+            if (size <= s->p[PARAM_TOLERANCE] * scale) {
+                return 1;
+            }
+            continue;
+        }
+        const double target = s->p[PARAM_KEPT_TOLERANCE] * scale, left = eta * size;
+        if (eta >= 0.0 && left <= target) {
             return 1;
+        }
+        if (eta >= 0.0 && s->lu_valid) { /* kept iterations still needed at this rate */
+            const double rate = eta / (1.0 + eta);
+            const double needed = isfinite(eta) && rate > 0.0 ? log(target / left) / log(rate)
+                                                              : INFINITY;
+            if (needed > s->p[PARAM_REFRESH_COST] ||
+                needed > (double)(s->max_iterations - iteration - 1)) {
+                s->lu_valid = 0; /* a fresh factorization is cheaper, or needed in time */
+            }
         }
     }
     s->lu_valid = 0;
     return reject(s, REASON_NOT_CONVERGED, 0);
+}
+
+/* Newton from q1 (stepper.Newton.solve): a solve that fails with a kept factorization is
+ * retried from the same start with fresh Jacobians. */
+static int newton(Stepper *s, equations_fn equations, double t, double h, double *q1)
+{
+    int kept = 0;
+    if (s->modified) {
+        copy_vector(s->newton_start, q1, s->n);
+    }
+    const int solved = newton_iterate(s, equations, t, h, q1, s->modified, &kept);
+    if (solved || !kept) {
+        return solved;
+    }
+    copy_vector(q1, s->newton_start, s->n);
+    return newton_iterate(s, equations, t, h, q1, 0, &kept);
 }
 
 /* ------------------------------------------------------------------------------------------ */

@@ -49,7 +49,7 @@ static void stepper_destroy(void *handle)
                          s->q_c, s->v_c, s->a_c, s->xdd_c, s->error_v[0], s->error_v[1],
                          s->error_mean_c, s->error_a0, s->mode, s->trial, s->r, s->f,
                          s->x, s->y, s->z, s->mv, s->k1, s->k2, s->k3, s->k4, s->v2, s->v3,
-                         s->v4, s->stage};
+                         s->v4, s->stage, s->newton_start};
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
         free(vectors[k]);
     }
@@ -72,6 +72,7 @@ static Stepper *stepper_allocate(const int64_t *config, const double *params)
     s->max_iterations = config[CONFIG_MAX_ITERATIONS];
     s->integrator = (int)config[CONFIG_INTEGRATOR];
     s->modified = config[CONFIG_MODIFIED_NEWTON] != 0;
+    s->newton_eta = -1.0;
     s->fixed = config[CONFIG_FIXED] != 0;
     s->watch_energy = config[CONFIG_WATCH_ENERGY] != 0;
     s->order = (int)config[CONFIG_ORDER];
@@ -89,7 +90,7 @@ static Stepper *stepper_allocate(const int64_t *config, const double *params)
                           &s->a_c, &s->xdd_c, &s->error_v[0], &s->error_v[1], &s->error_mean_c,
                           &s->error_a0, &s->mode, &s->trial, &s->r, &s->f, &s->x, &s->y,
                           &s->z, &s->mv, &s->k1, &s->k2, &s->k3, &s->k4, &s->v2, &s->v3,
-                          &s->v4, &s->stage};
+                          &s->v4, &s->stage, &s->newton_start};
     int missing = !s->assembly || !s->lu || !s->assembly_pivots || !s->pivots;
     for (size_t k = 0; k < sizeof vectors / sizeof vectors[0]; ++k) {
         *vectors[k] = stepper_vector(n);

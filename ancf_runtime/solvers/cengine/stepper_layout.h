@@ -69,6 +69,10 @@
     NEXT(CUT_FIXED, "cut_fixed")                                                            \
     NEXT(SLIVER, "sliver")                                                                  \
     NEXT(CONTRACTION, "contraction")        /* modified Newton keeps its LU below it */     \
+    NEXT(KEPT_TOLERANCE, "kept_tolerance")  /* its error left, relative to the state */     \
+    NEXT(REFRESH_COST, "refresh_cost")      /* a refactorization, in kept iterations */     \
+    NEXT(KEEP_BELOW, "keep_below")          /* kept only after increments below it */       \
+    NEXT(SAME_STEP, "same_step")            /* ... and for steps within this of its own */  \
     NEXT(STRETCH_LIMIT, "stretch_limit")    /* the divergence monitor (monitor.py) */       \
     NEXT(STEP_GROWTH, "step_growth")                                                        \
     NEXT(TOTAL_GROWTH, "total_growth")                                                      \

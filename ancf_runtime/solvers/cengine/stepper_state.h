@@ -40,6 +40,8 @@ typedef struct Stepper {
     int64_t lu_upper;
     int lu_valid;
     double lu_h;
+    double newton_eta; /* modified Newton: the last contraction rate / (1 - rate); < 0: none */
+    double *newton_start; /* its start, for a retry with fresh Jacobians */
     /* the accepted state and the candidate of the last attempt */
     double *q, *v, *a, *xdd; /* xdd: the true acceleration; a: generalized-alpha's, or the
                                 energy-conserving step's mean acceleration */

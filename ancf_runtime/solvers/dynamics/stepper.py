@@ -7,6 +7,7 @@ driver (:mod:`.driver`) decides, checks the candidate, and commits it (:meth:`St
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -21,6 +22,18 @@ from .problem import DynamicProblem
 #: Modified Newton keeps its factorization while each increment is at most this fraction of
 #: the one before (a linear contraction at least this fast); slower, it refactors.
 CONTRACTION = 0.25
+#: The smallest error left that a kept factorization is asked for, relative to the state:
+#: 64 machine epsilons (round-off of the residual stops the iteration below it).
+#: A factorization is kept only near the solution: after increments below this, relative to
+#: the state (further away, fresh Jacobians converge quadratically where a kept one stalls).
+KEEP_BELOW = 1e-4
+#: Steps within this relative difference share a factorization.
+SAME_STEP = 1e-10
+EPSILON = float(np.finfo(float).eps)
+KEPT_FLOOR = 1e-13
+#: auto Newton: a fresh Jacobian and factorization cost about this many kept iterations
+#: (residual and back substitution).
+REFRESH_COST = 2.0
 
 
 @dataclass(frozen=True)
@@ -127,12 +140,15 @@ class LocalError:
 class Newton:
     """Newton's method on r(q1) = 0 in the problem's matrix storage (LU, never Cholesky).
 
-    full: a new matrix at every iteration. modified: the factorization is kept across
-    iterations and steps while the step size is unchanged and each increment contracts by at
-    least CONTRACTION; otherwise the next iteration refactors. An iteration with a kept (not
-    fresh) factorization converges only linearly, so its test is Hairer's: the remaining error
-    size * rate / (1 - rate) below the tolerance, with rate the last contraction; without a
-    measured rate it takes another iteration.
+    full: a new matrix at every iteration; its test is on the increment (quadratic
+    convergence leaves an error of about the increment squared). modified and auto keep the
+    factorization across iterations and steps while the step size is unchanged and the
+    iteration contracts by at least CONTRACTION. A kept factorization converges only linearly,
+    so its test is Hairer's: the error left, eta |dq| with eta = rate / (1 - rate) (the rate
+    of this step, or of the steps before at the first iteration, made cautious as eta^0.8),
+    below kept_tolerance(): as small as full Newton leaves it. Where the iterations that this
+    would still take exceed those left (modified), or the cost of a fresh factorization
+    (auto: REFRESH_COST), the next iteration refactors.
     """
 
     def __init__(
@@ -144,9 +160,17 @@ class Newton:
     ) -> None:
         self.problem, self.options, self.stats = problem, options, stats
         self.tolerance = options.tolerance * tightening
-        self.modified = options.newton == "modified"
+        self.kept_tolerance = kept_tolerance(self.tolerance)
+        self.modified = options.newton != "full"
+        self.refresh_cost = refresh_cost(options.newton)
         self._lu: Factorization | None = None
         self._lu_h: float | None = None
+        self._eta: float | None = None  # the last measured eta of a kept factorization
+
+    def _same_step(self, h: float) -> bool:
+        """The kept factorization's step, up to round-off (the engines split sample intervals
+        each in its own round-off)."""
+        return self._lu_h is not None and abs(self._lu_h - h) <= SAME_STEP * h
 
     def converged(self, increment: np.ndarray, state: np.ndarray) -> bool:
         """Increment small relative to the state (never a test on the raw residual)."""
@@ -160,42 +184,94 @@ class Newton:
         q1: np.ndarray,
         h: float,
     ) -> tuple[np.ndarray | None, str]:
-        """(solution, "") or (None, why Newton gave up); equations(q1, want_matrix)."""
+        """(solution, "") or (None, why Newton gave up); equations(q1, want_matrix). A solve
+        that fails with a kept factorization is retried from the same start with fresh
+        Jacobians, so that a step is only cut where full Newton fails too."""
+        solution, reason, kept = self._iterate(equations, q1, h, self.modified)
+        if solution is None and kept:
+            solution, reason, _ = self._iterate(equations, q1, h, False)
+        return solution, reason
+
+    def _iterate(
+        self,
+        equations: Callable[[np.ndarray, bool], tuple[np.ndarray, np.ndarray | None]],
+        q1: np.ndarray,
+        h: float,
+        reuse: bool,
+    ) -> tuple[np.ndarray | None, str, bool]:
+        """(solution or None, why not, whether a kept factorization was used)."""
         layout = self.problem.layout
-        previous = None
-        for _ in range(self.options.max_iterations):
-            refactor = not self.modified or self._lu is None or self._lu_h != h
+        previous, kept = None, False
+        if self._eta is not None:  # more cautious at every step that does not measure it
+            self._eta = max(self._eta, EPSILON) ** 0.8
+        carried = self._eta
+        iterations = self.options.max_iterations
+        for iteration in range(iterations):
+            refactor = not reuse or self._lu is None or not self._same_step(h)
             fresh = refactor
+            kept = kept or not fresh
             r, storage = equations(q1, refactor)
             if not np.all(np.isfinite(r)):
-                return None, newton_failure("residual_not_finite", self.options)
+                return None, newton_failure("residual_not_finite", self.options), kept
             if refactor:
                 try:
                     self._lu = layout.factor(storage)
                 except SingularMatrix as error:
                     self._lu = None
-                    return None, newton_failure("singular_matrix", self.options, str(error))
-                self._lu_h = h
+                    return None, newton_failure("singular_matrix", self.options, str(error)), kept
+                self._lu_h, self._eta = h, None  # a new factorization: its rate is unknown
                 self.stats.factorizations += 1
             increment = -layout.solve(self._lu, r)
             self.stats.newton_iterations += 1
             size = float(np.max(np.abs(increment)))
-            rate = size / previous if previous else None
-            if self.modified and rate is not None and rate > CONTRACTION:
-                self._lu = None  # slow contraction: refactor at the next iteration
+            eta = None  # a kept factorization's error left per unit increment
+            if fresh:
+                pass
+            elif previous:  # the rate of the kept factorization, which made both increments
+                rate = size / previous
+                if rate > CONTRACTION:
+                    self._lu = None  # slow contraction: refactor at the next iteration
+                eta = rate / (1.0 - rate) if rate < 1.0 else math.inf
+                self._eta = eta
+            else:
+                eta = carried
             previous = size
             q1 = q1 + increment
             if not np.all(np.isfinite(q1)):
-                return None, newton_failure("iterate_not_finite", self.options)
+                return None, newton_failure("iterate_not_finite", self.options), kept
+            scale = max(1.0, float(np.max(np.abs(q1))))
+            if reuse and size > KEEP_BELOW * scale:
+                self._lu = None  # far from the solution: Newton's own steps converge faster
             if fresh:
-                done = self.converged(increment, q1)
-            else:  # a kept factorization: the error left is size * rate / (1 - rate)
-                done = (
-                    rate is not None
-                    and rate < 1.0
-                    and self.converged(increment * (rate / (1.0 - rate)), q1)
+                if size <= self.tolerance * scale:
+                    return q1, "", kept
+                continue
+            if eta is None:
+                continue
+            target, left = self.kept_tolerance * scale, eta * size
+            if left <= target:
+                return q1, "", kept
+            if self._lu is not None:  # kept iterations still needed at this rate
+                rate = eta / (1.0 + eta)
+                needed = (
+                    math.log(target / left) / math.log(rate)
+                    if math.isfinite(eta) and rate > 0.0
+                    else math.inf
                 )
-            if done:
-                return q1, ""
+                if needed > self.refresh_cost or needed > iterations - iteration - 1:
+                    self._lu = None  # a fresh factorization is cheaper, or needed in time
         self._lu = None
-        return None, newton_failure("not_converged", self.options)
+        return None, newton_failure("not_converged", self.options), kept
+
+
+def kept_tolerance(tolerance: float) -> float:
+    """The error a kept factorization may leave, relative to the state: what full Newton
+    leaves after an increment at the tolerance (its convergence is quadratic: tolerance^2),
+    but not below round-off (KEPT_FLOOR)."""
+    return max(tolerance * tolerance, KEPT_FLOOR)
+
+
+def refresh_cost(mode: str) -> float:
+    """The kept iterations that one fresh factorization is worth (inf: modified keeps its
+    factorization as long as it converges in the iterations left)."""
+    return REFRESH_COST if mode == "auto" else math.inf
