@@ -40,6 +40,7 @@ from ..dynamics.stepper import (
     SAME_STEP,
     kept_tolerance,
     refresh_cost,
+    reuses_factorization,
 )
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
@@ -226,7 +227,7 @@ class CStepper:
         config = {
             "n": problem.n,
             "integrator": library.index("integrators", options.integrator),
-            "modified_newton": int(options.newton != "full"),
+            "modified_newton": int(reuses_factorization(options.newton, stepper.auto_reuse)),
             "max_iterations": options.max_iterations,
             "fixed": int(self.fixed),
             "refresh": refresh,

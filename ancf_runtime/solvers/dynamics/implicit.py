@@ -117,12 +117,16 @@ class EnergyConserving(Stepper):
     #: Newton runs 100x tighter than `tolerance`: the discrete energy balance holds only up to
     #: the residual left by Newton (measured: 1e-7 of T at 1e-8, 3e-12 at 1e-10, whirling beam).
     tightening = 1e-2
+    #: auto runs full Newton: the energy is conserved to the error Newton leaves, tolerance^2
+    #: after a full step, 1e-13 of the state with a kept factorization (measured on the
+    #: floating-frame paper pendulum over 2 s: |E| 4e-10 J full, 3.8e-8 J kept).
+    auto_reuse = False
 
     def __init__(
         self, problem: DynamicProblem, options: DynamicOptions, stats: SolverStats
     ) -> None:
         super().__init__(problem, options, stats)
-        self.newton = Newton(problem, options, stats, self.tightening)
+        self.newton = Newton(problem, options, stats, self.tightening, self.auto_reuse)
 
     def initialize(self, t: float, q: np.ndarray, v: np.ndarray) -> None:
         super().initialize(t, q, v)

@@ -119,6 +119,8 @@ class AncfProblem:
         self._mass_lu: Factorization | None = None
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
+        self._checked: tuple[np.ndarray, float, np.ndarray] | None = None
+        self._gravity: tuple[np.ndarray, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -317,10 +319,33 @@ class AncfProblem:
 
     # ------------------------------------------------------------------ monitoring
     def energies(self, q, v, t):
-        q_full, v_full = self.full(q, v, t)
-        e = energies(self.system, q_full[None, :], v_full[None, :])
-        elastic = float(e["axial"][0] + e["bending"][0])
-        return EnergyState(float(e["kinetic"][0]), elastic + float(e["gravity"][0]), elastic)
+        """T, U + U_g and U of one state. The monitor asks at every step, right after check()
+        of the same state: its element coordinates are reused, and each energy kernel runs
+        once over all elements (the general path of core.probes for models with bodies)."""
+        system = self.system
+        if system.machines is not None and system.machines.bodies is not None:
+            q_full, v_full = self.full(q, v, t)
+            e = energies(system, q_full[None, :], v_full[None, :])
+            elastic = float(e["axial"][0] + e["bending"][0])
+            return EnergyState(float(e["kinetic"][0]), elastic + float(e["gravity"][0]), elastic)
+        rows = self._checked_rows(q, t)
+        rates = np.ascontiguousarray(system.expand_rate(v, t)[system.element_dofs])
+        elastic = float(self.element_energy(rows).sum())
+        if self._gravity is None:
+            gx, gy = system.model.gravity
+            self._gravity = (np.full(system.n_elements, gx), np.full(system.n_elements, gy))
+        scalar = np.empty(system.n_elements)
+        length, density, area = system.length, system.density, system.area
+        system.common.gravity_energy(rows, length, density, area, *self._gravity, scalar)
+        gravity = float(scalar.sum())
+        system.common.kinetic_energy(rates, length, density, area, scalar)
+        return EnergyState(float(scalar.sum()), elastic + gravity, elastic)
+
+    def _checked_rows(self, q: np.ndarray, t: float) -> np.ndarray:
+        """The element coordinates of (q, t): those of the last check() if it was this state."""
+        if self._checked is not None and self._checked[0] is q and self._checked[1] == t:
+            return self._checked[2]
+        return self._element_states(q, t)
 
     def applied_work(self, q0, t0, q1, t1):
         """Work of the applied loads other than gravity over a step (trapezoidal rule)."""
@@ -337,6 +362,7 @@ class AncfProblem:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return NOT_FINITE
         e = self._element_states(q, t)
+        self._checked = (q, t, e)  # energies() of the same state reuses them
         stretch = np.hypot(e[:, [2, 6]], e[:, [3, 7]])  # |r'| at both ends of every element
         element, end = np.unravel_index(int(np.argmax(stretch)), stretch.shape)
         if stretch[element, end] > STRETCH_LIMIT:

@@ -66,6 +66,9 @@ class Stepper:
     estimates_error = False  # True: with options.adaptive, attempts carry a local error estimate
     order = 2  # local error O(h^(order + 1)): the controller's exponent
     tightening = 1.0  # steppers that need a stricter Newton test than `tolerance` lower this
+    #: newton = "auto" keeps factorizations (False: full Newton, whose quadratic step leaves
+    #: tolerance^2, where a scheme's invariant holds only to the error Newton leaves).
+    auto_reuse = True
     #: How a step's work of the damping forces is summed: "trapezoidal" over the end states,
     #: or "midpoint" (the energy-conserving scheme, whose step equations hold at the midpoint).
     work_rule = "trapezoidal"
@@ -157,11 +160,12 @@ class Newton:
         options: DynamicOptions,
         stats: SolverStats,
         tightening: float = 1.0,
+        auto_reuse: bool = True,
     ) -> None:
         self.problem, self.options, self.stats = problem, options, stats
         self.tolerance = options.tolerance * tightening
         self.kept_tolerance = kept_tolerance(self.tolerance)
-        self.modified = options.newton != "full"
+        self.modified = reuses_factorization(options.newton, auto_reuse)
         self.refresh_cost = refresh_cost(options.newton)
         self._lu: Factorization | None = None
         self._lu_h: float | None = None
@@ -262,6 +266,11 @@ class Newton:
                     self._lu = None  # a fresh factorization is cheaper, or needed in time
         self._lu = None
         return None, newton_failure("not_converged", self.options), kept
+
+
+def reuses_factorization(mode: str, auto_reuse: bool) -> bool:
+    """Whether Newton keeps factorizations: modified always, auto where the stepper allows."""
+    return mode == "modified" or (mode == "auto" and auto_reuse)
 
 
 def kept_tolerance(tolerance: float) -> float:
