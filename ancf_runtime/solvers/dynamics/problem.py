@@ -120,7 +120,7 @@ class AncfProblem:
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
         self._checked: tuple[np.ndarray, float, np.ndarray] | None = None
-        self._gravity: tuple[np.ndarray, np.ndarray] | None = None
+        self._gravity: tuple[np.ndarray, float] | None = None
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -320,26 +320,39 @@ class AncfProblem:
     # ------------------------------------------------------------------ monitoring
     def energies(self, q, v, t):
         """T, U + U_g and U of one state. The monitor asks at every step, right after check()
-        of the same state: its element coordinates are reused, and each energy kernel runs
-        once over all elements (the general path of core.probes for models with bodies)."""
+        of the same state, so this is made cheap: the element coordinates of check() are
+        reused for U (one kernel call); without driven joints and bodies T = v.M v / 2 with
+        the reduced mass and U_g, linear in q, is one dot product (core.probes otherwise)."""
         system = self.system
-        if system.machines is not None and system.machines.bodies is not None:
+        if system.time_dependent or (
+            system.machines is not None and system.machines.bodies is not None
+        ):
             q_full, v_full = self.full(q, v, t)
             e = energies(system, q_full[None, :], v_full[None, :])
             elastic = float(e["axial"][0] + e["bending"][0])
             return EnergyState(float(e["kinetic"][0]), elastic + float(e["gravity"][0]), elastic)
-        rows = self._checked_rows(q, t)
-        rates = np.ascontiguousarray(system.expand_rate(v, t)[system.element_dofs])
-        elastic = float(self.element_energy(rows).sum())
+        elastic = float(self.element_energy(self._checked_rows(q, t)).sum())
         if self._gravity is None:
-            gx, gy = system.model.gravity
-            self._gravity = (np.full(system.n_elements, gx), np.full(system.n_elements, gy))
-        scalar = np.empty(system.n_elements)
-        length, density, area = system.length, system.density, system.area
-        system.common.gravity_energy(rows, length, density, area, *self._gravity, scalar)
-        gravity = float(scalar.sum())
-        system.common.kinetic_energy(rates, length, density, area, scalar)
-        return EnergyState(float(scalar.sum()), elastic + gravity, elastic)
+            self._gravity = self._gravity_energy_map()
+        gradient, constant = self._gravity
+        kinetic = 0.5 * float(v @ (system.mass @ v))
+        return EnergyState(kinetic, elastic + float(gradient @ q) + constant, elastic)
+
+    def _gravity_energy_map(self) -> tuple[np.ndarray, float]:
+        """U_g(q) = g . q + c of a System without driven joints: U_g is linear in the nodal
+        coordinates, so its coefficients are the gravity-energy kernel at unit coordinates."""
+        system = self.system
+        ne = system.n_elements
+        unit = np.ascontiguousarray(np.tile(np.eye(N_DOF), (ne, 1)))
+        gx, gy = system.model.gravity
+        per_row = [np.repeat(a, N_DOF) for a in (system.length, system.density, system.area)]
+        out = np.empty(ne * N_DOF)
+        gravity = (np.full(ne * N_DOF, gx), np.full(ne * N_DOF, gy))
+        system.common.gravity_energy(unit, *per_row, *gravity, out)
+        full = np.zeros(system.n_full)
+        np.add.at(full, system.element_dofs.ravel(), out)
+        fixed = system.expand(np.zeros(system.n), 0.0)
+        return system.reduce(full), float(full @ fixed)
 
     def _checked_rows(self, q: np.ndarray, t: float) -> np.ndarray:
         """The element coordinates of (q, t): those of the last check() if it was this state."""
