@@ -27,7 +27,7 @@ from conftest import needs_compiler
 
 from ancf_runtime.solvers.cengine import library as cstepper
 from ancf_runtime.solvers.dynamics import control
-from ancf_runtime.solvers.dynamics.stepper import CONTRACTION
+from ancf_runtime.solvers.dynamics.stepper import CONTRACTION, SAME_STEP, kept_tolerance
 
 pytestmark = needs_compiler
 
@@ -172,6 +172,10 @@ def run(
         sample_interval=h,
         sliver=control.SLIVER,
         contraction=CONTRACTION,
+        kept_tolerance=kept_tolerance(1e-10),
+        refresh_cost=math.inf,
+        keep_below=math.inf,  # a linear chain: its factorization is exact however far
+        same_step=SAME_STEP,
         min_step=h / 2**10,
         max_steps=1e12,
         stretch_limit=math.inf,  # the spring's coordinates are not slopes
@@ -332,4 +336,6 @@ def test_generalized_alpha_on_a_chain_is_the_cayley_map(library: ctypes.CDLL) ->
     expected = np.array(expected)
     np.testing.assert_allclose(np.hstack([q, v]), expected, rtol=0, atol=1e-11)
     assert stats["factorizations"] == 2  # the mass matrix and one Newton matrix
-    assert stats["newton_iterations"] == 2 * steps  # the step, then a zero increment
+    # the step, then a zero increment that measures the rate; with that rate carried to the
+    # next steps (as eta^0.8), some steps stop after their first iteration (measured: 184)
+    assert steps < stats["newton_iterations"] < 2 * steps
