@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, replace
 
 from ancf_runtime import Beam, Formulation, Joint, Model, Rotation, System, load_scene
 from ancf_runtime.app.scene import Scene
+from ancf_runtime.core.model import MAX_ELEMENTS
 
 from . import REPO_ROOT
 
@@ -261,12 +262,21 @@ def chain(
     formulation: Formulation = DEFAULT_MODEL,
 ) -> System:
     """The paper pendulum with `elements` elements of `element_length` each (N = 4: the paper's
-    1.8 m), built here because a scene holds at most 10,000 elements per beam."""
+    1.8 m), built here because a scene holds at most 10,000 elements per beam. Above
+    MAX_ELEMENTS two beams of half the elements each, welded end to start (a straight weld
+    at a node shares all four coordinates: the same straight chain)."""
     model = Model(formulation=formulation, gravity=(0.0, -GRAVITY))
-    beam = model.add_beam(
-        PAPER.beam("beam", (0.0, 0.0), (element_length * elements, 0.0), elements)
-    )
-    model.add_joint(Joint("pin", beam.start_point))
+    parts = [elements] if elements <= MAX_ELEMENTS else [elements // 2, elements - elements // 2]
+    previous, start = None, 0.0
+    for k, count in enumerate(parts):
+        end = start + element_length * count
+        name = "beam" if len(parts) == 1 else f"beam{k + 1}"
+        beam = model.add_beam(PAPER.beam(name, (start, 0.0), (end, 0.0), count))
+        if previous is None:
+            model.add_joint(Joint("pin", beam.start_point))
+        else:
+            model.add_joint(Joint("weld", previous.end_point, beam.start_point))
+        previous, start = beam, end
     return System(model)
 
 

@@ -110,12 +110,13 @@ def method_notes(scenes: list[Scene], refs: dict[str, Reference], repeats: int) 
         "t_n+1), energy-conserving (midpoint + element-wise discrete gradient), at fixed steps and "
         "with error control (adaptive = true) over error_tolerance "
         f"{', '.join(f'{t:g}' for t in ERROR_TOLERANCES)} with time_step = {ADAPTIVE_LARGEST_STEP:g} s "
-        "the first and largest step (err=...); generalized-alpha with modified Newton (a "
-        "factorization kept while it converges fast, Hairer's test) at fixed steps and with error "
-        "control; rk4 only below 0.8 x its stability limit 2.785/omega_max "
+        "the first and largest step (err=...); generalized-alpha with modified and with auto "
+        "Newton (a factorization kept while it converges, or while that is cheaper than a fresh "
+        "one; its error left below 1e-13 of the state by Hairer's rate estimate; auto is the "
+        "default) at fixed steps and with error control; rk4 only below 0.8 x its stability limit 2.785/omega_max "
         "(omega_max from the dense eigenproblem at the initial state), adaptive-explicit "
         "(Dormand-Prince 5(4), Python loop) at the listed tolerances; Newton: full, increment test "
-        f"{NEWTON_TOLERANCE:g} relative to the state (DynamicOptions defaults); kernels backend "
+        f"{NEWTON_TOLERANCE:g} relative to the state (DynamicOptions' tolerance); kernels backend "
         "'c' and the C stepper engine where it exists, one point with the Python loop and one "
         "with the NumPy kernels.",
         f"- Exudyn: {peer.ExudynSettings().describe() if peer else 'n/a'} (EigenSparse instead "
@@ -202,7 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "Both times interpolated (log-log) along the work-precision fronts of our curve and of "
         "Exudyn's generalized-alpha; * = an upper bound (see below). 'our best curve': the fastest "
-        "of our curves at that error; 'GA error control': the defaults' scheme.",
+        "of our curves at that error; 'defaults': generalized-alpha with error control and auto "
+        "Newton, the defaults' scheme.",
         "",
         *targets(points, keys),
     ]
@@ -210,7 +212,8 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", "## Cost per element and step", "", *scaling_table(scaling), ""]
         lines.append(
             "benchmarks.cases.chain(N): the paper's element N times, engineering + reissner on "
-            "both sides, generalized-alpha rho_inf 0.9 at a fixed h = 1 ms (Exudyn with its "
+            "both sides (above 10,000 elements two beams welded end to start), generalized-alpha "
+            "rho_inf 0.9 at a fixed h = 1 ms (Exudyn with its "
             "modified Newton and the benchmark's tolerances), falling from rest; (wall(k steps) - "
             "wall(2 steps)) / (k - 2), medians of the repeats (benchmarks/precision/scaling.py)."
         )

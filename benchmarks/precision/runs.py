@@ -56,7 +56,7 @@ def run_ours(
 ) -> Measurement:
     """Build (untimed) and run our model once: fixed steps, or with error_tolerance the
     error-controlled scheme (adaptive-explicit always controls its step; `step` is then the
-    first and largest step); newton: "full" or "modified"."""
+    first and largest step); newton: "full", "modified" or "auto"."""
     system, probes = build_ours(scene, backend)
     if every is None:
         every = max(1, round(OUTPUT_INTERVAL / step))

@@ -1,7 +1,8 @@
-"""The cost per element and step from 4 to 8,192 elements, ours beside Exudyn's.
+"""The cost per element and step from 4 to 16,384 elements, ours beside Exudyn's.
 
 The model is benchmarks.cases.chain(N): the paper pendulum's element (0.45 m, aluminium) N
-times, pinned at its start and falling from rest, engineering + reissner on both sides, fixed
+times (above 10,000, the API's limit per beam, two welded beams), pinned at its start and
+falling from rest, engineering + reissner on both sides, fixed
 h = 1 ms, generalized-alpha rho_inf 0.9. The cost per step is (wall(k) - wall(FIRST)) / (k -
 FIRST): the first FIRST steps (set-up, the first factorizations) do not count; wall is the
 solve only (ours: stats.wall_time of the C engine; Exudyn's: SolveDynamic), medians of
@@ -22,8 +23,9 @@ from ancf_runtime import DynamicOptions, run_dynamic
 from ..cases import chain
 from .scenes import FORMULATION, exudyn_of, peer, settings_for
 
-# The API holds at most 10,000 elements per beam (ancf_runtime refuses more): 8,192 is the largest.
-SIZES = (4, 16, 64, 256, 1024, 4096, 8192)
+# The API holds at most 10,000 elements per beam: 16,384 is a chain of two welded beams.
+SIZES = (4, 16, 64, 256, 1024, 4096, 8192, 16384)
+NEWTON = ("full", "modified", "auto")
 QUICK_SIZES = (4, 64, 1024)
 STEP = 1e-3
 FIRST = 2  # steps of the short run, whose wall time is subtracted
@@ -90,13 +92,13 @@ def _cost(run, repeats: int, budget: float = math.inf) -> Cost:
 
 
 def measure(sizes: tuple[int, ...], repeats: int) -> list[dict]:
-    """One row per size: ours (full and modified Newton) and Exudyn's cost per step."""
+    """One row per size: ours (full, modified and auto Newton) and Exudyn's cost per step."""
     rows = []
     exudyn_stopped = "" if peer is not None else "Exudyn is not installed"
     for n in sizes:
         system = chain(n, formulation=FORMULATION)
         row = {"elements": n}
-        for newton in ("full", "modified"):
+        for newton in NEWTON:
             row[newton] = _cost(functools.partial(_ours, system, newton=newton), repeats)
         if exudyn_stopped:
             row["exudyn"] = Cost(note=exudyn_stopped)
@@ -110,7 +112,8 @@ def measure(sizes: tuple[int, ...], repeats: int) -> list[dict]:
                 exudyn_stopped = f"not run (it failed at {n} elements)"
         print(
             f"  {n:6d} elements: ours {row['full'].per_step / n * 1e6:.3g} us/el/step "
-            f"(modified {row['modified'].per_step / n * 1e6:.3g}), Exudyn "
+            f"(modified {row['modified'].per_step / n * 1e6:.3g}, "
+            f"auto {row['auto'].per_step / n * 1e6:.3g}), Exudyn "
             f"{row['exudyn'].per_step / n * 1e6:.3g} {row['exudyn'].note}",
             flush=True,
         )
@@ -126,14 +129,16 @@ def table(rows: list[dict]) -> list[str]:
 
     cells = []
     for row in rows:
-        n, full, modified, exu = row["elements"], row["full"], row["modified"], row["exudyn"]
+        n, full, exu = row["elements"], row["full"], row["exudyn"]
         ratio = full.per_step / exu.per_step if math.isfinite(exu.per_step) else math.nan
         cells.append(
             [
                 f"{n:,}",
                 micro(full, n),
                 f"{full.iterations:.2f}",
-                micro(modified, n),
+                micro(row["modified"], n),
+                micro(row["auto"], n),
+                f"{row['auto'].iterations:.2f}",
                 micro(exu, n),
                 f"{exu.iterations:.2f}" if math.isfinite(exu.iterations) else "n/a",
                 f"{ratio:.3f}" if math.isfinite(ratio) else "n/a",
@@ -145,6 +150,8 @@ def table(rows: list[dict]) -> list[str]:
         "ours GA full Newton [us/el/step]",
         "Newton it/step",
         "ours GA modified Newton [us/el/step]",
+        "ours GA auto Newton [us/el/step]",
+        "auto it/step",
         "Exudyn GA [us/el/step]",
         "Exudyn Newton it/step",
         "ours (full) / Exudyn",

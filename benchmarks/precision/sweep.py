@@ -25,7 +25,9 @@ ERROR_CONTROL_CURVES = {
     ("generalized-alpha", "full"): "ours GA error control",
     ("energy-conserving", "full"): "ours EC error control",
     ("generalized-alpha", "modified"): "ours GA error control, modified Newton",
+    ("generalized-alpha", "auto"): "ours GA error control, auto Newton (defaults)",
 }
+DEFAULTS_CURVE = "ours GA error control, auto Newton (defaults)"
 RK4_STABILITY = 2.785
 RK4_SAFETY = 0.8
 RK4_MAX_STEPS = 600_000
@@ -140,6 +142,7 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
         ours("generalized-alpha", h)
         ours("energy-conserving", h)
         ours("generalized-alpha", h, newton="modified", curve="ours GA modified Newton")
+        ours("generalized-alpha", h, newton="auto", curve="ours GA auto Newton")
         if peer is not None:
             out.append(
                 Point(

@@ -13,7 +13,7 @@ from ..markdown import or_na, pipe_table
 from ..plotting import pyplot, save
 from .reference import Reference
 from .scenes import FORMULATION, Scene
-from .sweep import Point
+from .sweep import DEFAULTS_CURVE, Point
 
 TABLE_HEADERS = [
     "scene",
@@ -198,7 +198,7 @@ def targets(points: list[Point], scenes: list[str]) -> list[str]:
         for e, target in zip(ERRORS, goal, strict=True):
             finite = {c: at[e] for c, at in ratios_of.items() if math.isfinite(at[e][1])}
             best = min(finite, key=lambda c: finite[c][1]) if finite else None
-            ga = ratios_of.get("ours GA error control", {}).get(e, (math.nan, math.nan, False))
+            ga = ratios_of.get(DEFAULTS_CURVE, {}).get(e, (math.nan, math.nan, False))
             if best is None:
                 cells += [f"<= {target:.3f}", "n/a", "n/a", _cell(ga[1], ga[2], ".3f")]
                 verdicts.append("n/a")
@@ -212,11 +212,11 @@ def targets(points: list[Point], scenes: list[str]) -> list[str]:
         "target at 1e-3 m",
         "our best curve",
         "ours / Exudyn",
-        "GA error control",
+        "defaults (GA error control, auto Newton)",
         "target at 1e-5 m",
         "our best curve",
         "ours / Exudyn",
-        "GA error control",
+        "defaults",
         "verdict (1e-3 / 1e-5 m)",
     ]
     return pipe_table(headers, rows)
