@@ -77,13 +77,28 @@ class DivergenceMonitor:
             self.previous, self.scale = self._candidate_total, self._candidate_scale
 
 
+#: A step that alone gains this share of the energy scale jumped from a sound state.
+ONE_STEP_JUMP = 0.5
+
+
 def energy_reason(growth: float, step_growth: float, scale: float) -> str:
-    """The monitor's words for an energy that grew (every engine uses them)."""
-    return (
+    """The monitor's words for an energy that grew (every engine uses them). A jump within
+    one step from an accepted state is no slow instability: the step equations had a solution
+    far from the motion (measured on a 16-element chain falling at a fixed 1 ms: the tip
+    element compressed from |r'| = 1.0 to 0.69 in one step, holding 5.2e6 J; at 0.5 ms, or with
+    error control, the same run completes), so the words say that the step did not resolve it."""
+    text = (
         f"the total energy T + U + U_g - W grew by {growth:.4g} J since the start "
         f"({step_growth:.3g} J in this step) against an energy scale of {scale:.4g} J: "
         "the integration diverged"
     )
+    if step_growth > ONE_STEP_JUMP * scale:
+        text += (
+            " within this one step, from an accepted state: the step's equations found a "
+            "solution far from the motion (where a beam folds or whips faster than the step "
+            "resolves)"
+        )
+    return text
 
 
 def gain_reason(step_growth: float, scale: float, allowed: float) -> str:

@@ -1,9 +1,12 @@
-"""The divergence monitor's cheap energies against the results' (core.probes.energies)."""
+"""The divergence monitor: its cheap energies against the results', and its words."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import needs_compiler
+
+from ancf_runtime import DynamicOptions, run_dynamic
 
 from ancf_runtime.core.probes import energies
 from ancf_runtime.solvers.dynamics.problem import AncfProblem
@@ -34,3 +37,20 @@ def test_the_monitors_energies_are_the_results_energies(model: str) -> None:
     assert problem.energies(other, v, 0.0).elastic == pytest.approx(
         float(problem.element_energy(problem._element_states(other, 0.0)).sum()), rel=1e-14
     )
+
+
+@needs_compiler
+def test_a_one_step_jump_at_a_fixed_step_says_the_step_did_not_resolve_it() -> None:
+    """The 16-element chain (7.2 m) falling from horizontal at a fixed 1 ms: near t = 10 s one
+    step takes the tip element from |r'| = 1.0 to 0.69 (5.2e6 J in one step, against 1.7e3 J
+    of T at most): the run stops there, says the step jumped from an accepted state and
+    advises error control or a smaller step; at 0.5 ms the same run completes."""
+    system = cases.chain(16, formulation=cases.EXUDYN_MODEL)
+    fixed = DynamicOptions(time_step=1e-3, end_time=10.5, adaptive=False, every=100)
+    result = run_dynamic(system, fixed)
+    assert result.status == "failed" and 9.0 < result.t[-1] < 10.5
+    assert "within this one step, from an accepted state" in result.message
+    assert "Try adaptive = true (error control), a smaller time_step" in result.message
+    assert result.energy["kinetic"].max() < 2e3  # nothing blown up is kept
+    finer = DynamicOptions(time_step=5e-4, end_time=10.5, adaptive=False, every=200)
+    assert run_dynamic(system, finer).ok
