@@ -18,6 +18,9 @@ The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`
     bench_stepper          the C engine's time per step against the Python loop
     sweep_plot             the README's sweep figure
     formulations           benchmarks/results/formulations.md, user formulations' studies
+    newton_modes           full, modified and auto Newton side by side (benchmarks/results/
+                           newton_modes.md): wall time, counts, error, difference from full
+    monitor_cost           what the in-loop divergence monitor costs the Python loop
 """
 
 from pathlib import Path

@@ -19,20 +19,23 @@ from ..failures import newton_failure
 from ..settings import DynamicOptions
 from .problem import DynamicProblem
 
-#: Modified Newton keeps its factorization while each increment is at most this fraction of
-#: the one before (a linear contraction at least this fast); slower, it refactors.
+#: A kept factorization is kept while each increment is at most this fraction of the one
+#: before (a linear contraction at least this fast); slower, the next iteration refactors.
 CONTRACTION = 0.25
-#: The smallest error left that a kept factorization is asked for, relative to the state:
-#: 64 machine epsilons (round-off of the residual stops the iteration below it).
 #: A factorization is kept only near the solution: after increments below this, relative to
 #: the state (further away, fresh Jacobians converge quadratically where a kept one stalls).
 KEEP_BELOW = 1e-4
-#: Steps within this relative difference share a factorization.
+#: Steps within this relative difference share a factorization (the engines split sample
+#: intervals each in its own round-off).
 SAME_STEP = 1e-10
 EPSILON = float(np.finfo(float).eps)
+#: The smallest error left that a kept factorization is asked for, relative to the state
+#: (about 450 machine epsilons: closer to round-off the increments are noise, and the
+#: engines' round-off would decide). Measured on the 16-element pendulum at h = 31.25 us:
+#: the tip within 0.1 % of full Newton's error (1e-12: 14 %).
 KEPT_FLOOR = 1e-13
 #: auto Newton: a fresh Jacobian and factorization cost about this many kept iterations
-#: (residual and back substitution).
+#: (residual and back substitution; measured on the 16-element pendulum in the C engine).
 REFRESH_COST = 2.0
 
 
@@ -145,8 +148,9 @@ class Newton:
 
     full: a new matrix at every iteration; its test is on the increment (quadratic
     convergence leaves an error of about the increment squared). modified and auto keep the
-    factorization across iterations and steps while the step size is unchanged and the
-    iteration contracts by at least CONTRACTION. A kept factorization converges only linearly,
+    factorization across iterations and steps while the step size is unchanged, the iterate
+    is near the solution (KEEP_BELOW) and the iteration contracts by at least CONTRACTION
+    (auto: not for a stepper with auto_reuse False). A kept factorization converges linearly,
     so its test is Hairer's: the error left, eta |dq| with eta = rate / (1 - rate) (the rate
     of this step, or of the steps before at the first iteration, made cautious as eta^0.8),
     below kept_tolerance(): as small as full Newton leaves it. Where the iterations that this
