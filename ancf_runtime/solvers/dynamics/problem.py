@@ -405,9 +405,7 @@ class AncfProblem:
         reused for U (one kernel call); without driven joints and bodies T = v.M v / 2 with
         the reduced mass and U_g, linear in q, is one dot product (core.probes otherwise)."""
         system = self.system
-        if system.time_dependent or (
-            system.machines is not None and system.machines.bodies is not None
-        ):
+        if system.rotating or (system.machines is not None and system.machines.bodies is not None):
             q_full, v_full = self.full(q, v, t)
             e = energies(system, q_full[None, :], v_full[None, :])
             elastic = float(e["axial"][0] + e["bending"][0])
