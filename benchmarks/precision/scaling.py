@@ -32,6 +32,10 @@ FIRST = 2  # steps of the short run, whose wall time is subtracted
 TARGET_SECONDS = 0.3
 MAX_STEPS = 20_000
 EXUDYN_BUDGET = 60.0  # s: Exudyn's runs at a size beyond this end its column
+#: Exudyn runs up to this size: beyond it its Newton needs ~N/8 iterations per step (483 at
+#: 4,096, 1,028 at 8,192 elements: 21 s and 37 s per step, measured 2026-12-15), so one size
+#: costs it 10-20 minutes and 16,384 elements over an hour.
+EXUDYN_MAX_ELEMENTS = 1024
 
 
 @dataclass
@@ -100,6 +104,8 @@ def measure(sizes: tuple[int, ...], repeats: int) -> list[dict]:
         row = {"elements": n}
         for newton in NEWTON:
             row[newton] = _cost(functools.partial(_ours, system, newton=newton), repeats)
+        if n > EXUDYN_MAX_ELEMENTS and not exudyn_stopped:
+            exudyn_stopped = f"not run above {EXUDYN_MAX_ELEMENTS:,} elements (see scaling.py)"
         if exudyn_stopped:
             row["exudyn"] = Cost(note=exudyn_stopped)
         else:
