@@ -41,12 +41,19 @@ def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a - b).max() / np.abs(a).max())
 
 
-def assert_same_run(python: Result, c: Result, bound: float = 1e-10) -> None:
+def assert_same_run(
+    python: Result, c: Result, bound: float = 1e-10, iterations: float = 0.0
+) -> None:
     """Same samples, statistics and status; states within `bound` relative to max |q| (the
     runs of this file measure 1e-18 to 2.1e-11: round-off of a different order of summation,
-    grown over their steps; modified Newton's iterates keep more of it than full Newton's)."""
+    grown over their steps; modified Newton's iterates keep more of it than full Newton's).
+    iterations: the fraction by which the Newton counts may differ (a kept factorization
+    stops at an error left near 1e-13 of the state, where the engines' round-off differs)."""
     assert c.status == python.status and c.message == python.message
-    assert [getattr(c.stats, k) for k in COUNTS] == [getattr(python.stats, k) for k in COUNTS]
+    exact = COUNTS[:2] if iterations else COUNTS
+    assert [getattr(c.stats, k) for k in exact] == [getattr(python.stats, k) for k in exact]
+    for k in COUNTS[2:] if iterations else ():
+        assert getattr(c.stats, k) == pytest.approx(getattr(python.stats, k), rel=iterations)
     np.testing.assert_allclose(c.t, python.t, rtol=0, atol=1e-12)
     assert relative_difference(python.q, c.q) < bound
     assert np.all(np.isfinite(c.q))
@@ -57,6 +64,7 @@ def assert_same_run(python: Result, c: Result, bound: float = 1e-10) -> None:
     [
         ("generalized-alpha", "full"),
         ("generalized-alpha", "modified"),
+        ("generalized-alpha", "auto"),
         ("energy-conserving", "full"),
     ],
 )
@@ -65,14 +73,15 @@ def test_c_engine_matches_the_python_loop_over_the_paper_pendulum(
 ):
     """2 s at h = 1 ms; measured: q within 1.5e-12, 1.4e-11 (modified Newton) and 5.8e-13 of
     max |q|, the tip within 1.5e-12 L and the energy balance within 2.1e-12 of max T; identical
-    counts."""
+    counts (with a kept factorization the iteration counts may differ by 0.2 %: measured
+    equal, and within one iteration)."""
     system, arm = paper_pendulum
     probes = (Probe("tip", "position", arm.end_point),)
     python, c = both(
         system, probes, integrator=integrator, newton=newton, time_step=1e-3, end_time=2.0
     )
     assert python.ok and python.stats.steps == 2000
-    assert_same_run(python, c)
+    assert_same_run(python, c, iterations=0.0 if newton == "full" else 2e-3)
     assert np.abs(c.probes["tip"] - python.probes["tip"]).max() < 1e-11 * 1.8
     kinetic = python.energy["kinetic"].max()
     assert np.abs(c.energy["total"] - python.energy["total"]).max() < 1e-11 * kinetic

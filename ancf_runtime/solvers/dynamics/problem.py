@@ -121,6 +121,8 @@ class AncfProblem:
         self._mass_lu: Factorization | None = None
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
+        self._checked: tuple[np.ndarray, float, np.ndarray] | None = None
+        self._gravity: tuple[np.ndarray, float] | None = None
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -398,10 +400,44 @@ class AncfProblem:
 
     # ------------------------------------------------------------------ monitoring
     def energies(self, q, v, t):
-        q_full, v_full = self.full(q, v, t)
-        e = energies(self.system, q_full[None, :], v_full[None, :])
-        elastic = float(e["axial"][0] + e["bending"][0])
-        return EnergyState(float(e["kinetic"][0]), elastic + float(e["gravity"][0]), elastic)
+        """T, U + U_g and U of one state. The monitor asks at every step, right after check()
+        of the same state, so this is made cheap: the element coordinates of check() are
+        reused for U (one kernel call); without driven joints and bodies T = v.M v / 2 with
+        the reduced mass and U_g, linear in q, is one dot product (core.probes otherwise)."""
+        system = self.system
+        if system.rotating or (system.machines is not None and system.machines.bodies is not None):
+            q_full, v_full = self.full(q, v, t)
+            e = energies(system, q_full[None, :], v_full[None, :])
+            elastic = float(e["axial"][0] + e["bending"][0])
+            return EnergyState(float(e["kinetic"][0]), elastic + float(e["gravity"][0]), elastic)
+        elastic = float(self.element_energy(self._checked_rows(q, t)).sum())
+        if self._gravity is None:
+            self._gravity = self._gravity_energy_map()
+        gradient, constant = self._gravity
+        kinetic = 0.5 * float(v @ (system.mass @ v))
+        return EnergyState(kinetic, elastic + float(gradient @ q) + constant, elastic)
+
+    def _gravity_energy_map(self) -> tuple[np.ndarray, float]:
+        """U_g(q) = g . q + c of a System without driven joints: U_g is linear in the nodal
+        coordinates, so its coefficients are the gravity-energy kernel at unit coordinates."""
+        system = self.system
+        ne = system.n_elements
+        unit = np.ascontiguousarray(np.tile(np.eye(N_DOF), (ne, 1)))
+        gx, gy = system.model.gravity
+        per_row = [np.repeat(a, N_DOF) for a in (system.length, system.density, system.area)]
+        out = np.empty(ne * N_DOF)
+        gravity = (np.full(ne * N_DOF, gx), np.full(ne * N_DOF, gy))
+        system.common.gravity_energy(unit, *per_row, *gravity, out)
+        full = np.zeros(system.n_full)
+        np.add.at(full, system.element_dofs.ravel(), out)
+        fixed = system.expand(np.zeros(system.n), 0.0)
+        return system.reduce(full), float(full @ fixed)
+
+    def _checked_rows(self, q: np.ndarray, t: float) -> np.ndarray:
+        """The element coordinates of (q, t): those of the last check() if it was this state."""
+        if self._checked is not None and self._checked[0] is q and self._checked[1] == t:
+            return self._checked[2]
+        return self._element_states(q, t)
 
     def applied_work(self, q0, t0, q1, t1):
         """Work of the applied loads other than gravity over a step (trapezoidal rule)."""
@@ -418,6 +454,7 @@ class AncfProblem:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return NOT_FINITE
         e = self._element_states(q, t)
+        self._checked = (q, t, e)  # energies() of the same state reuses them
         stretch = np.hypot(e[:, [2, 6]], e[:, [3, 7]])  # |r'| at both ends of every element
         element, end = np.unravel_index(int(np.argmax(stretch)), stretch.shape)
         if stretch[element, end] > STRETCH_LIMIT:
