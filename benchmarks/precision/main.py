@@ -158,6 +158,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--no-scaling", action="store_true", help="skip the cost per element and step table"
     )
+    parser.add_argument(
+        "--no-checks",
+        action="store_true",
+        help="skip the formulation, Newton-tolerance and overhead checks against Exudyn",
+    )
+    parser.add_argument(
+        "--suffix",
+        default=None,
+        help="write work_precision<SUFFIX>.md/.json (default: _quick with --quick, else none)",
+    )
     args = parser.parse_args(argv)
     command = "python " + shlex.join([os.path.relpath(sys.argv[0], REPO_ROOT), *sys.argv[1:]])
     warnings.simplefilter("ignore", DeprecationWarning)
@@ -175,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     for scene in scenes:
         print(f"[{scene.key}] {scene.title}", flush=True)
         refs[scene.key] = reference(scene, args.refresh_reference)
-        if peer is not None:
+        if peer is not None and not args.no_checks:
             formulation_check(scene, refs[scene.key], checks)
             newton_check(scene, checks)
             overhead_check(scene, checks)
@@ -196,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         checks.add("CLI timing: skipped in --quick")
 
     RESULTS_DIR.mkdir(parents=True, exist_ok=True)
-    suffix = "_quick" if args.quick else ""
+    suffix = args.suffix if args.suffix is not None else "_quick" if args.quick else ""
     lines = header(command, load_start) + method_notes(scenes, refs, repeats)
     lines += ["", "## Checks", ""] + [f"- {line}" for line in checks.lines]
     lines += ["", "## Targets of issue 12: our time / Exudyn's at equal tip error", ""]
