@@ -10,7 +10,8 @@ Shared by every report and by the tests:
 The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`):
     report                 docs/report.md, the verification report (the package verification/)
     work_precision         benchmarks/results/work_precision.md against Exudyn (precision/,
-                           with exudyn_peer, the Exudyn side)
+                           with exudyn_peer, the Exudyn side); the 64-element pendulum alone:
+                           --scenes pendulum64 --no-checks --suffix _pendulum64
     hard_cases             benchmarks/results/hard_cases.md and sections 3.1-3.3 of
                            docs/report.md: the hard-case suite, every integrator (hard/)
     floating_frame_report  docs/floating_frame.md, the floating frame against ANCF (ffr/)
