@@ -117,7 +117,7 @@ def test_every_engine_header_is_compiled_through_the_generated_steppers() -> Non
     loop (stepper_engine.h and what it includes)."""
     headers = {p.name for p in CENGINE.glob("*.h")}
     ancf = {"stepper_core.h", "stepper_model.h", "stepper_machines.h", "profiles.h"}
-    ancf |= {"stepper_frames.h", "stepper_frames_model.h"}
+    ancf |= {"stepper_frames.h", "stepper_frames_model.h", "stepper_machines_work.h"}
     frame = {"floating_frame_core.h", "floating_frame_model.h"}
     assert ancf | frame | {"stepper_engine.h"} <= headers
     steppers = sorted(GENERATED.glob("stepper_*.c"))

@@ -363,6 +363,7 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
         "stepper_frames_model.h",
         "stepper_layout.h",
         "stepper_machines.h",
+        "stepper_machines_work.h",
         "stepper_model.h",
         "stepper_state.h",
     }

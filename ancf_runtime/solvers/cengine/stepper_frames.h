@@ -16,7 +16,7 @@
  * (gravity, then the point loads) in full coordinates, which the reduced applied vectors leave
  * out: applied_force turns them with R(theta(t))^T. The works of the Python loop are products in
  * full coordinates: frames_collect keeps the full forces on the pairs for the part of them the
- * reduced product misses (frames_work_gap, frames_power_gap in stepper_machines.h).
+ * reduced product misses (frames_work_gap, frames_power_gap in stepper_machines_work.h).
  */
 #ifndef ANCF_STEPPER_FRAMES_H
 #define ANCF_STEPPER_FRAMES_H
