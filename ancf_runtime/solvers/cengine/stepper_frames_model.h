@@ -177,41 +177,18 @@ static void frames_energy_residual(Stepper *s, const double *q0, const double *v
             d[i] = e1[i] - e0[i];
             dv[i] = (rate1[i] - rate0[i]) / h;
         }
-        double metric = 0.0, projected = 0.0;
-        for (int64_t i = 0; i < N_DOF; ++i) {
-            double sum = 0.0;
-            for (int64_t j = 0; j < N_DOF; ++j) {
-                sum += mass[i * N_DOF + j] * d[j];
-            }
-            wd[i] = sum;
-        }
-        for (int64_t i = 0; i < N_DOF; ++i) {
-            metric += d[i] * wd[i];
-            projected += g_mid[i] * d[i];
-        }
-        const int moving = metric > 0.0;
-        const double c = moving ? (m->energy1[k] - m->energy0[k] - projected) / metric : 0.0;
-        for (int64_t i = 0; i < N_DOF; ++i) {
+        discrete_gradient(mass, d, g_mid, h_mid, g1, m->energy1[k] - m->energy0[k], wd, ge,
+                          matrix ? block : NULL);
+        for (int64_t i = 0; i < N_DOF; ++i) { /* + M (V1 - V0) / h, the inertia of the step */
             double sum = 0.0;
             for (int64_t j = 0; j < N_DOF; ++j) {
                 sum += mass[i * N_DOF + j] * dv[j];
             }
-            ge[i] = (g_mid[i] + c * wd[i]) + sum;
+            ge[i] += sum;
         }
         if (matrix) {
-            double dc[N_DOF];
-            for (int64_t i = 0; i < N_DOF; ++i) {
-                double hd = 0.0;
-                for (int64_t j = 0; j < N_DOF; ++j) {
-                    hd += h_mid[i * N_DOF + j] * d[j];
-                }
-                dc[i] = moving ? (g1[i] - g_mid[i] - 0.5 * hd - 2.0 * c * wd[i]) / metric : 0.0;
-            }
-            for (int64_t i = 0; i < N_DOF; ++i) {
-                for (int64_t j = 0; j < N_DOF; ++j) {
-                    block[i * N_DOF + j] = 0.5 * h_mid[i * N_DOF + j] + c * mass[i * N_DOF + j] +
-                                           wd[i] * dc[j] + (2.0 / (h * h)) * mass[i * N_DOF + j];
-                }
+            for (int64_t i = 0; i < N_DOF * N_DOF; ++i) {
+                block[i] += (2.0 / (h * h)) * mass[i];
             }
             /* the columns of the pairs times R1 (and the M T1' / h part), in the frames at t1 */
             for (int64_t side = 0; side < 2 && hit; ++side) {

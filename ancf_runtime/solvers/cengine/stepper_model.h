@@ -231,6 +231,49 @@ static void force(Stepper *s, const double *x, double t, double *f, double *matr
     }
 }
 
+/* One element's discrete gradient (Gonzalez 1996, the element mass as metric): with d = e1 - e0,
+ * wd = M d, c = (E1 - E0 - g_mid . d) / (d . M d) (0 where d = 0), ge = g_mid + c wd, and, with
+ * block, its Jacobian in e1: H_mid / 2 + c M + wd dc^T (AncfProblem.energy_residual). */
+static void discrete_gradient(const double *mass, const double *d, const double *g_mid,
+                              const double *h_mid, const double *g1, double energy_change,
+                              double *wd, double *ge, double *block)
+{
+    double metric = 0.0, projected = 0.0;
+    for (int64_t i = 0; i < N_DOF; ++i) {
+        double sum = 0.0;
+        for (int64_t j = 0; j < N_DOF; ++j) {
+            sum += mass[i * N_DOF + j] * d[j];
+        }
+        wd[i] = sum;
+    }
+    for (int64_t i = 0; i < N_DOF; ++i) {
+        metric += d[i] * wd[i];
+        projected += g_mid[i] * d[i];
+    }
+    const int moving = metric > 0.0;
+    const double c = moving ? (energy_change - projected) / metric : 0.0;
+    for (int64_t i = 0; i < N_DOF; ++i) {
+        ge[i] = g_mid[i] + c * wd[i];
+    }
+    if (!block) {
+        return;
+    }
+    double dc[N_DOF];
+    for (int64_t i = 0; i < N_DOF; ++i) {
+        double hd = 0.0;
+        for (int64_t j = 0; j < N_DOF; ++j) {
+            hd += h_mid[i * N_DOF + j] * d[j];
+        }
+        dc[i] = moving ? (g1[i] - g_mid[i] - 0.5 * hd - 2.0 * c * wd[i]) / metric : 0.0;
+    }
+    for (int64_t i = 0; i < N_DOF; ++i) {
+        for (int64_t j = 0; j < N_DOF; ++j) {
+            block[i * N_DOF + j] =
+                0.5 * h_mid[i * N_DOF + j] + c * mass[i * N_DOF + j] + wd[i] * dc[j];
+        }
+    }
+}
+
 #include "stepper_frames_model.h"
 
 /* ------------------------------------------------------------------------------------------ */
@@ -352,40 +395,8 @@ static void model_energy_residual(Stepper *s, const double *q0, const double *v0
             for (int64_t i = 0; i < N_DOF; ++i) {
                 d[i] = e1[b * N_DOF + i] - e0[b * N_DOF + i];
             }
-            double metric = 0.0, projected = 0.0;
-            for (int64_t i = 0; i < N_DOF; ++i) {
-                double sum = 0.0;
-                for (int64_t j = 0; j < N_DOF; ++j) {
-                    sum += mass[i * N_DOF + j] * d[j];
-                }
-                wd[i] = sum;
-            }
-            for (int64_t i = 0; i < N_DOF; ++i) {
-                metric += d[i] * wd[i];
-                projected += gm[i] * d[i];
-            }
-            const int moving = metric > 0.0;
-            const double c = moving ? (m->energy1[k] - m->energy0[k] - projected) / metric : 0.0;
-            for (int64_t i = 0; i < N_DOF; ++i) {
-                ge[i] = gm[i] + c * wd[i];
-            }
-            if (matrix) {
-                double dc[N_DOF];
-                for (int64_t i = 0; i < N_DOF; ++i) {
-                    double hd = 0.0;
-                    for (int64_t j = 0; j < N_DOF; ++j) {
-                        hd += hm[i * N_DOF + j] * d[j];
-                    }
-                    dc[i] = moving ? (g1[b * N_DOF + i] - gm[i] - 0.5 * hd - 2.0 * c * wd[i]) / metric
-                                   : 0.0;
-                }
-                for (int64_t i = 0; i < N_DOF; ++i) {
-                    for (int64_t j = 0; j < N_DOF; ++j) {
-                        block[i * N_DOF + j] = 0.5 * hm[i * N_DOF + j] +
-                                               c * mass[i * N_DOF + j] + wd[i] * dc[j];
-                    }
-                }
-            }
+            discrete_gradient(mass, d, gm, hm, g1 + b * N_DOF, m->energy1[k] - m->energy0[k], wd,
+                              ge, matrix ? block : NULL);
             scatter(s, m->map + k * N_DOF, ge, matrix ? block : NULL, 2.0, g, matrix);
         }
     }
