@@ -10,7 +10,13 @@ from conftest import needs_compiler
 
 from ancf_runtime import DynamicOptions, Probe, run_dynamic
 from ancf_runtime.core.errors import OptionError
-from ancf_runtime.solvers.dynamics.stepper import KEPT_FLOOR, kept_tolerance, refresh_cost
+from ancf_runtime.solvers.dynamics import stepper as stepper_module
+from ancf_runtime.solvers.dynamics.stepper import (
+    KEPT_FLOOR,
+    error_target,
+    kept_tolerance,
+    refresh_cost,
+)
 from benchmarks import cases
 
 
@@ -70,3 +76,64 @@ def test_the_error_a_kept_factorization_may_leave() -> None:
     assert math.isfinite(refresh_cost("auto")) and refresh_cost("modified") == math.inf
     with pytest.raises(OptionError, match="unknown newton mode 'chord'; allowed: full"):
         DynamicOptions(newton="chord")
+
+
+def _controlled(system, arm, integrator: str, newton: str, engine: str):
+    options = DynamicOptions(
+        integrator=integrator,
+        time_step=4e-3,
+        end_time=1.0,
+        error_tolerance=1e-3,
+        newton=newton,
+        every=5,
+        engine=engine,
+    )
+    result = run_dynamic(system, options, (Probe("tip", "position", arm.end_point),))
+    assert result.ok, result.message
+    return result, np.asarray(result.probes["tip"])
+
+
+@needs_compiler
+def test_with_error_control_a_fresh_newton_step_stops_at_a_fraction_of_the_local_error(
+    paper_pendulum, monkeypatch
+) -> None:
+    """4-element pendulum, generalized-alpha with error_tolerance 1e-3 (h <= 4 ms, 1 s): a fresh
+    increment below NEWTON_ERROR_FRACTION x error_tolerance (per coordinate, against
+    error_scale) ends the solve. Full Newton then needs fewer iterations for the same answer:
+    the error a quadratic step leaves is far below the step's own local error. Measured: 644
+    instead of 816 iterations, tips within 1.05e-8 m (the run's tip error is 1.5e-3 m). The C
+    engine takes the same decisions: same iteration counts, tips within 3.9e-14 m. Without
+    error control nothing changes."""
+    system, arm = paper_pendulum
+    targeted = {
+        e: _controlled(system, arm, "generalized-alpha", "full", e) for e in ("c", "python")
+    }
+    for engine in ("c", "python"):
+        monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
+        untargeted, tip_untargeted = _controlled(system, arm, "generalized-alpha", "full", engine)
+        monkeypatch.undo()
+        result, tip = targeted[engine]
+        assert result.stats.steps == untargeted.stats.steps
+        assert result.stats.newton_iterations < 0.85 * untargeted.stats.newton_iterations
+        assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-7
+    (c, tip_c), (python, tip_python) = targeted["c"], targeted["python"]
+    assert c.stats.newton_iterations == python.stats.newton_iterations
+    assert float(np.max(np.abs(tip_c - tip_python))) < 1e-12
+    fixed = DynamicOptions(adaptive=False)
+    assert error_target(fixed, True) == 0.0
+    assert error_target(DynamicOptions(error_tolerance=1e-3), True) == pytest.approx(
+        stepper_module.NEWTON_ERROR_FRACTION * 1e-3
+    )
+
+
+def test_the_energy_conserving_newton_keeps_its_full_accuracy_under_error_control(
+    paper_pendulum, monkeypatch
+) -> None:
+    """Its energy balance holds only to the error Newton leaves, so it never stops at the
+    error target: the same iterations and the same tip, bit for bit, with or without it."""
+    system, arm = paper_pendulum
+    result, tip = _controlled(system, arm, "energy-conserving", "full", "python")
+    monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
+    untargeted, tip_untargeted = _controlled(system, arm, "energy-conserving", "full", "python")
+    assert result.stats.newton_iterations == untargeted.stats.newton_iterations
+    assert np.array_equal(tip, tip_untargeted)

@@ -30,6 +30,21 @@ static int reject(Stepper *s, int reason, int64_t detail)
 /* ------------------------------------------------------------------------------------------ */
 /* Newton on q1 (stepper.Newton) */
 
+/* A fresh increment within Newton's error target (error control), per coordinate against
+ * error_scale (stepper.Newton._within_error_target); 0 without a target. */
+static int within_error_target(const Stepper *s, const double *increment)
+{
+    const double target = s->p[PARAM_NEWTON_ERROR];
+    if (target <= 0.0) {
+        return 0;
+    }
+    double largest = 0.0;
+    for (int64_t i = 0; i < s->n; ++i) {
+        largest = fmax(largest, fabs(increment[i]) / s->error_scale[i]);
+    }
+    return largest <= target;
+}
+
 typedef void (*equations_fn)(Stepper *s, const double *q1, double t, double h, double *r,
                              double *matrix);
 
@@ -105,7 +120,7 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
             s->lu_valid = 0; /* far from the solution: Newton's own steps converge faster */
         }
         if (fresh) {
-            if (size <= s->p[PARAM_TOLERANCE] * scale) {
+            if (size <= s->p[PARAM_TOLERANCE] * scale || within_error_target(s, s->r)) {
                 return 1;
             }
             continue;

@@ -11,7 +11,7 @@ import numpy as np
 from ...core.results import SolverStats
 from ..settings import DynamicOptions
 from .problem import DynamicProblem, error_norm
-from .stepper import Attempt, LocalError, Newton, Stepper
+from .stepper import Attempt, LocalError, Newton, Stepper, error_target
 
 
 def generalized_alpha_parameters(rho: float) -> tuple[float, float, float, float]:
@@ -49,7 +49,9 @@ class GeneralizedAlpha(Stepper):
         self.alpha_m, self.alpha_f, self.gamma, self.beta = generalized_alpha_parameters(
             options.spectral_radius
         )
-        self.newton = Newton(problem, options, stats)
+        self.newton = Newton(
+            problem, options, stats, error_target=error_target(options, self.error_scaled_newton)
+        )
 
     def initialize(self, t: float, q: np.ndarray, v: np.ndarray) -> None:
         super().initialize(t, q, v)
@@ -121,6 +123,8 @@ class EnergyConserving(Stepper):
     #: after a full step, 1e-13 of the state with a kept factorization (measured on the
     #: floating-frame paper pendulum over 2 s: |E| 4e-10 J full, 3.8e-8 J kept).
     auto_reuse = False
+    #: and for the same reason Newton never stops at a fraction of the local error allowance
+    error_scaled_newton = False
 
     def __init__(
         self, problem: DynamicProblem, options: DynamicOptions, stats: SolverStats

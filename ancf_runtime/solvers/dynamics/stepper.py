@@ -37,6 +37,10 @@ KEPT_FLOOR = 1e-13
 #: auto Newton: a fresh Jacobian and factorization cost about this many kept iterations
 #: (residual and back substitution; measured on the 16-element pendulum in the C engine).
 REFRESH_COST = 2.0
+#: With error control, Newton may stop once the error it leaves is this fraction of the local
+#: error allowed per step (error_tolerance x error_scale, per coordinate): a Newton error far
+#: below the truncation error buys no accuracy (Hairer & Wanner's RADAU5 uses 0.01-0.03).
+NEWTON_ERROR_FRACTION = 0.01
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,9 @@ class Stepper:
     #: How a step's work of the damping forces is summed: "trapezoidal" over the end states,
     #: or "midpoint" (the energy-conserving scheme, whose step equations hold at the midpoint).
     work_rule = "trapezoidal"
+    #: With error control Newton may stop at a fraction of the local error allowance
+    #: (Newton's error_target); False: the scheme's invariant needs Newton's full accuracy.
+    error_scaled_newton = True
 
     def __init__(
         self, problem: DynamicProblem, options: DynamicOptions, stats: SolverStats
@@ -156,6 +163,15 @@ class Newton:
     below kept_tolerance(): as small as full Newton leaves it. Where the iterations that this
     would still take exceed those left (modified), or the cost of a fresh factorization
     (auto: REFRESH_COST), the next iteration refactors.
+
+    With error control (error_target > 0, for the steppers whose scheme allows it) a fresh
+    iteration also ends a solve when its increment, per coordinate against the problem's
+    error_scale, is below error_target = NEWTON_ERROR_FRACTION x error_tolerance: a fresh
+    Jacobian converges quadratically, so the error left is far below that, and the iterations
+    that would polish q1 below the step's own truncation error are saved. A kept
+    factorization keeps its own test: it converges only linearly, and the error it would leave
+    at the same target sits in the stiff axial modes (measured: the 4-element pendulum's tip
+    error 8e-2 m instead of 1.5e-3 m at error_tolerance 1e-3).
     """
 
     def __init__(
@@ -165,9 +181,11 @@ class Newton:
         stats: SolverStats,
         tightening: float = 1.0,
         auto_reuse: bool = True,
+        error_target: float = 0.0,
     ) -> None:
         self.problem, self.options, self.stats = problem, options, stats
         self.tolerance = options.tolerance * tightening
+        self.error_target = error_target
         self.kept_tolerance = kept_tolerance(self.tolerance)
         self.modified = reuses_factorization(options.newton, auto_reuse)
         self.refresh_cost = refresh_cost(options.newton)
@@ -251,7 +269,7 @@ class Newton:
             if reuse and size > KEEP_BELOW * scale:
                 self._lu = None  # far from the solution: Newton's own steps converge faster
             if fresh:
-                if size <= self.tolerance * scale:
+                if size <= self.tolerance * scale or self._within_error_target(increment):
                     return q1, "", kept
                 continue
             if eta is None:
@@ -270,6 +288,20 @@ class Newton:
                     self._lu = None  # a fresh factorization is cheaper, or needed in time
         self._lu = None
         return None, newton_failure("not_converged", self.options), kept
+
+    def _within_error_target(self, increment: np.ndarray) -> bool:
+        """A fresh increment within the error target, per coordinate against error_scale
+        (quadratic convergence leaves far less); False without an error target."""
+        if self.error_target <= 0.0:
+            return False
+        return float(np.max(np.abs(increment) / self.problem.error_scale)) <= self.error_target
+
+
+def error_target(options: DynamicOptions, allowed: bool) -> float:
+    """Newton's error target with error control (NEWTON_ERROR_FRACTION of the local error
+    tolerance), 0 (none) at fixed steps or for a scheme whose invariant needs Newton's full
+    accuracy (allowed False)."""
+    return NEWTON_ERROR_FRACTION * options.error_tolerance if allowed and options.adaptive else 0.0
 
 
 def reuses_factorization(mode: str, auto_reuse: bool) -> bool:
