@@ -98,11 +98,12 @@ def test_with_error_control_a_fresh_newton_step_stops_at_a_fraction_of_the_local
     paper_pendulum, monkeypatch
 ) -> None:
     """4-element pendulum, generalized-alpha with error_tolerance 1e-3 (h <= 4 ms, 1 s): a fresh
-    increment below NEWTON_ERROR_FRACTION x error_tolerance (per coordinate, against
-    error_scale) ends the solve. Full Newton then needs fewer iterations for the same answer:
-    the error a quadratic step leaves is far below the step's own local error. Measured: 644
-    instead of 816 iterations, tips within 1.05e-8 m (the run's tip error is 1.5e-3 m). The C
-    engine takes the same decisions: same iteration counts, tips within 3.9e-14 m. Without
+    iteration whose error left (its increment, or rate / (1 - rate) times it after a fresh
+    iteration before) is below NEWTON_ERROR_FRACTION x error_tolerance, per coordinate against
+    error_scale, ends the solve. Full Newton then needs fewer iterations for the same answer:
+    the error a quadratic step leaves is far below the step's own local error. Measured: 535
+    instead of 816 iterations, tips within 1.6e-7 m (the run's tip error is 1.5e-3 m). The C
+    engine takes the same decisions: same iteration counts, tips within 1.3e-13 m. Without
     error control nothing changes."""
     system, arm = paper_pendulum
     targeted = {
@@ -115,7 +116,7 @@ def test_with_error_control_a_fresh_newton_step_stops_at_a_fraction_of_the_local
         result, tip = targeted[engine]
         assert result.stats.steps == untargeted.stats.steps
         assert result.stats.newton_iterations < 0.85 * untargeted.stats.newton_iterations
-        assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-7
+        assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-6
     (c, tip_c), (python, tip_python) = targeted["c"], targeted["python"]
     assert c.stats.newton_iterations == python.stats.newton_iterations
     assert float(np.max(np.abs(tip_c - tip_python))) < 1e-12

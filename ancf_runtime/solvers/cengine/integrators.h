@@ -30,19 +30,27 @@ static int reject(Stepper *s, int reason, int64_t detail)
 /* ------------------------------------------------------------------------------------------ */
 /* Newton on q1 (stepper.Newton) */
 
-/* A fresh increment within Newton's error target (error control), per coordinate against
- * error_scale (stepper.Newton._within_error_target); 0 without a target. */
-static int within_error_target(const Stepper *s, const double *increment)
+/* A fresh iteration's error left within Newton's error target (error control), per
+ * coordinate against error_scale: the increment after a first fresh iteration, rate / (1 -
+ * rate) times it after a fresh one before (previous_fresh > 0; stepper.Newton.
+ * _within_error_target); 0 without a target. */
+static int within_error_target(const Stepper *s, const double *increment, double size,
+                               double previous_fresh)
 {
     const double target = s->p[PARAM_NEWTON_ERROR];
     if (target <= 0.0) {
         return 0;
     }
+    double left = 1.0;
+    if (previous_fresh >= 0.0) {
+        const double rate = previous_fresh > 0.0 ? size / previous_fresh : INFINITY;
+        left = rate < 1.0 ? rate / (1.0 - rate) : INFINITY;
+    }
     double largest = 0.0;
     for (int64_t i = 0; i < s->n; ++i) {
         largest = fmax(largest, fabs(increment[i]) / s->error_scale[i]);
     }
-    return largest <= target;
+    return left * largest <= target;
 }
 
 typedef void (*equations_fn)(Stepper *s, const double *q1, double t, double h, double *r,
@@ -52,7 +60,8 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
                           int reuse, int *kept)
 {
     const int64_t n = s->n;
-    double previous = -1.0; /* none yet */
+    double previous = -1.0;       /* none yet */
+    double previous_fresh = -1.0; /* the last increment if it was fresh; none yet */
     *kept = 0;
     /* the contraction carried from the steps before, more cautious at every step that does
      * not measure it again (Hairer's eta^0.8: it grows towards 1 as the factorization ages) */
@@ -120,11 +129,14 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
             s->lu_valid = 0; /* far from the solution: Newton's own steps converge faster */
         }
         if (fresh) {
-            if (size <= s->p[PARAM_TOLERANCE] * scale || within_error_target(s, s->r)) {
+            if (size <= s->p[PARAM_TOLERANCE] * scale ||
+                within_error_target(s, s->r, size, previous_fresh)) {
                 return 1;
             }
+            previous_fresh = size;
             continue;
         }
+        previous_fresh = -1.0;
         const double target = s->p[PARAM_KEPT_TOLERANCE] * scale, left = eta * size;
         if (eta >= 0.0 && left <= target) {
             return 1;

@@ -71,7 +71,7 @@
     NEXT(SLIVER, "sliver")                                                                  \
     NEXT(CONTRACTION, "contraction")        /* modified Newton keeps its LU below it */     \
     NEXT(KEPT_TOLERANCE, "kept_tolerance")  /* its error left, relative to the state */     \
-    NEXT(NEWTON_ERROR, "newton_error")      /* error control: a fresh increment's bound */  \
+    NEXT(NEWTON_ERROR, "newton_error")      /* error control: fresh Newton's error bound */ \
     NEXT(REFRESH_COST, "refresh_cost")      /* a refactorization, in kept iterations */     \
     NEXT(KEEP_BELOW, "keep_below")          /* kept only after increments below it */       \
     NEXT(SAME_STEP, "same_step")            /* ... and for steps within this of its own */  \

@@ -228,6 +228,7 @@ class Newton:
         """(solution or None, why not, whether a kept factorization was used)."""
         layout = self.problem.layout
         previous, kept = None, False
+        previous_fresh = None  # the increment of the last iteration if it was fresh
         if self._eta is not None:  # more cautious at every step that does not measure it
             self._eta = max(self._eta, EPSILON) ** 0.8
         carried = self._eta
@@ -269,9 +270,13 @@ class Newton:
             if reuse and size > KEEP_BELOW * scale:
                 self._lu = None  # far from the solution: Newton's own steps converge faster
             if fresh:
-                if size <= self.tolerance * scale or self._within_error_target(increment):
+                if size <= self.tolerance * scale or self._within_error_target(
+                    increment, size, previous_fresh
+                ):
                     return q1, "", kept
+                previous_fresh = size
                 continue
+            previous_fresh = None
             if eta is None:
                 continue
             target, left = self.kept_tolerance * scale, eta * size
@@ -289,12 +294,21 @@ class Newton:
         self._lu = None
         return None, newton_failure("not_converged", self.options), kept
 
-    def _within_error_target(self, increment: np.ndarray) -> bool:
-        """A fresh increment within the error target, per coordinate against error_scale
-        (quadratic convergence leaves far less); False without an error target."""
+    def _within_error_target(
+        self, increment: np.ndarray, size: float, previous_fresh: float | None
+    ) -> bool:
+        """A fresh iteration's error left within the error target, per coordinate against
+        error_scale: the increment itself after a first fresh iteration (quadratic convergence
+        leaves far less), Hairer's rate / (1 - rate) times it after a fresh one before; False
+        without an error target."""
         if self.error_target <= 0.0:
             return False
-        return float(np.max(np.abs(increment) / self.problem.error_scale)) <= self.error_target
+        left = 1.0
+        if previous_fresh is not None:
+            rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
+            left = rate / (1.0 - rate) if rate < 1.0 else math.inf
+        weighted = float(np.max(np.abs(increment) / self.problem.error_scale))
+        return left * weighted <= self.error_target
 
 
 def error_target(options: DynamicOptions, allowed: bool) -> float:
