@@ -138,3 +138,28 @@ def test_the_energy_conserving_newton_keeps_its_full_accuracy_under_error_contro
     untargeted, tip_untargeted = _controlled(system, arm, "energy-conserving", "full", "python")
     assert result.stats.newton_iterations == untargeted.stats.newton_iterations
     assert np.array_equal(tip, tip_untargeted)
+
+
+def test_the_error_target_shrinks_with_the_step_as_h_squared(paper_pendulum) -> None:
+    """An error e of q1 is an error of about 2 e / h of v1, so a target fixed in q would feed
+    energy into the motion at small steps (measured: the chain of three soft beams of the
+    hard-case suite gained 0.9 J per step at h = 2e-10 s and failed at t = 7.25 s; with the
+    target shrinking as (h / time_step)^2 it completes its 10 s). One increment, three steps."""
+    from ancf_runtime.core.results import SolverStats
+    from ancf_runtime.solvers.dynamics.problem import AncfProblem
+
+    system, _ = paper_pendulum
+    options = DynamicOptions(time_step=1e-3, error_tolerance=1e-3)
+    problem = AncfProblem(system)
+    newton = stepper_module.Newton(
+        problem, options, SolverStats(), error_target=error_target(options, True)
+    )
+    target = newton.error_target  # 1e-5 of error_scale
+    increment = 0.5 * target * problem.error_scale  # half the target, in every coordinate
+    size = float(np.max(np.abs(increment)))
+    assert newton._within_error_target(increment, size, None, 1e-3)
+    assert newton._within_error_target(increment, size, None, 0.75e-3)  # 0.5 <= 0.5625
+    assert not newton._within_error_target(increment, size, None, 0.5e-3)  # 0.5 > 0.25
+    # after a fresh iteration with an increment 4x larger: rate 1/4, error left 1/3 of it
+    assert newton._within_error_target(3 * increment, 3 * size, 12 * size, 1e-3)
+    assert not newton._within_error_target(3 * increment, 3 * size, 4 * size, 1e-3)

@@ -32,10 +32,10 @@ static int reject(Stepper *s, int reason, int64_t detail)
 
 /* A fresh iteration's error left within Newton's error target (error control), per
  * coordinate against error_scale: the increment after a first fresh iteration, rate / (1 -
- * rate) times it after a fresh one before (previous_fresh > 0; stepper.Newton.
- * _within_error_target); 0 without a target. */
+ * rate) times it after a fresh one before (previous_fresh >= 0), against a target that shrinks
+ * as (h / time_step)^2 (stepper.Newton._within_error_target); 0 without a target. */
 static int within_error_target(const Stepper *s, const double *increment, double size,
-                               double previous_fresh)
+                               double previous_fresh, double h)
 {
     const double target = s->p[PARAM_NEWTON_ERROR];
     if (target <= 0.0) {
@@ -50,7 +50,8 @@ static int within_error_target(const Stepper *s, const double *increment, double
     for (int64_t i = 0; i < s->n; ++i) {
         largest = fmax(largest, fabs(increment[i]) / s->error_scale[i]);
     }
-    return left * largest <= target;
+    const double ratio = h / s->p[PARAM_TIME_STEP]; /* the target shrinks as (h / h_max)^2 */
+    return left * largest <= target * (ratio * ratio);
 }
 
 typedef void (*equations_fn)(Stepper *s, const double *q1, double t, double h, double *r,
@@ -130,7 +131,7 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
         }
         if (fresh) {
             if (size <= s->p[PARAM_TOLERANCE] * scale ||
-                within_error_target(s, s->r, size, previous_fresh)) {
+                within_error_target(s, s->r, size, previous_fresh, h)) {
                 return 1;
             }
             previous_fresh = size;

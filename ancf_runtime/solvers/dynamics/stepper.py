@@ -271,7 +271,7 @@ class Newton:
                 self._lu = None  # far from the solution: Newton's own steps converge faster
             if fresh:
                 if size <= self.tolerance * scale or self._within_error_target(
-                    increment, size, previous_fresh
+                    increment, size, previous_fresh, h
                 ):
                     return q1, "", kept
                 previous_fresh = size
@@ -295,12 +295,15 @@ class Newton:
         return None, newton_failure("not_converged", self.options), kept
 
     def _within_error_target(
-        self, increment: np.ndarray, size: float, previous_fresh: float | None
+        self, increment: np.ndarray, size: float, previous_fresh: float | None, h: float
     ) -> bool:
         """A fresh iteration's error left within the error target, per coordinate against
         error_scale: the increment itself after a first fresh iteration (quadratic convergence
         leaves far less), Hairer's rate / (1 - rate) times it after a fresh one before; False
-        without an error target."""
+        without an error target. The target shrinks as (h / time_step)^2: an error e of q1 is
+        an error of about 2 e / h in v1 and e / (beta h^2) in the acceleration, so below the
+        largest step a fixed target would feed energy into the motion (measured: the chain of
+        three soft beams gained 0.9 J per step at h = 2e-10 s and failed at t = 7.25 s)."""
         if self.error_target <= 0.0:
             return False
         left = 1.0
@@ -308,7 +311,8 @@ class Newton:
             rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
             left = rate / (1.0 - rate) if rate < 1.0 else math.inf
         weighted = float(np.max(np.abs(increment) / self.problem.error_scale))
-        return left * weighted <= self.error_target
+        ratio = h / self.options.time_step
+        return left * weighted <= self.error_target * (ratio * ratio)
 
 
 def error_target(options: DynamicOptions, allowed: bool) -> float:
