@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import math
 from pathlib import Path
 
 import numpy as np
@@ -10,10 +11,14 @@ import pytest
 from conftest import REPO, needs_compiler, pulled_beam
 
 from ancf_runtime import DynamicOptions, Joint, Load, Model, Probe, System, run_dynamic
-from ancf_runtime.core.results import Result
+from ancf_runtime.core.results import Result, SolverStats
 from ancf_runtime.kernels import compiler as ccompile
 from ancf_runtime.solvers.cengine import binding as cstepper
 from ancf_runtime.solvers.cengine import library
+from ancf_runtime.solvers.dynamics.explicit import RungeKutta4
+from ancf_runtime.solvers.dynamics.machines import ancf_problem
+from ancf_runtime.solvers.dynamics.problem import AncfProblem
+from ancf_runtime.solvers.stability import RK4_STABILITY, StabilityGuard
 from benchmarks import cases
 
 pytestmark = needs_compiler
@@ -148,11 +153,90 @@ def test_step_cuts_regrowth_and_newton_failure_keep_partial_states(paper_pendulu
 
 
 def test_diverging_rk4_with_a_huge_step_fails_with_the_initial_state(paper_pendulum) -> None:
+    """The first step above the start's limit fails at once, worded alike: the limit in the
+    C engine's message is the one its own start estimate found."""
     system, _ = paper_pendulum
     python, c = both(system, integrator="rk4", time_step=0.05, end_time=1.0)
     assert c.status == "failed" and "is too large: RK4 is stable only for h <" in c.message
+    guard = python_guard(system)
+    assert guard.unstable_reason(0.05) in c.message and "at t = 0 s)" in c.message
     assert_same_run(python, c)
+    assert c.stats.steps == 0 and c.stats.rejected_steps == 1
     assert len(c.t) == 1 and np.array_equal(c.q[0], python.q[0])
+
+
+def python_guard(system: System, start: int | None = None) -> StabilityGuard:
+    """The Python RK4 stepper's guard after its start (RungeKutta4.initialize)."""
+    stepper = RungeKutta4(ancf_problem(system), DynamicOptions(integrator="rk4"), SolverStats())
+    stepper.initialize(0.0, *system.initial_state())
+    return stepper.guard
+
+
+def c_start(system: System) -> cstepper.CStepper:
+    """A created C RK4 stepper whose stats are read without a step (run of 0 steps)."""
+    options = DynamicOptions(integrator="rk4", engine="c", time_step=1e-6, end_time=1e-6)
+    chosen, reason = library.plan(system, options)
+    assert chosen is not None, reason
+    stepper = cstepper.CStepper(system, options, chosen)
+    assert stepper.advance(0) == "ok" and stepper.stat("steps") == 0
+    return stepper
+
+
+@pytest.mark.parametrize("model", ["paper pendulum", "clamped beam"])
+def test_the_c_start_of_rk4_finds_the_python_guards_limit(model: str) -> None:
+    """The 50 start iterations run in C (rk4_start) from the guard's seeded vector: the same
+    stable_step, omega_max and t_estimate as the Python guard, to 1e-12 relative (measured:
+    2.2e-16 and 1.2e-15), from the same 51 force evaluations; no force is evaluated in Python."""
+    if model == "paper pendulum":
+        system, _ = cases.paper_pendulum()
+    else:
+        system, _ = cases.clamped_beam(cases.PAPER, 1.2, 6)
+    guard = python_guard(system)
+    assert 1e3 < guard.omega_max < 1e7 and guard.t_estimate == 0.0
+    stepper = c_start(system)
+    assert stepper.stat("omega_max") == pytest.approx(guard.omega_max, rel=1e-12, abs=0)
+    assert stepper.stat("stable_step") == pytest.approx(guard.stable_step, rel=1e-12, abs=0)
+    assert stepper.stat("t_estimate") == guard.t_estimate
+    assert stepper.stat("stable_step") * stepper.stat("omega_max") == pytest.approx(
+        RK4_STABILITY, rel=1e-15
+    )
+    assert stepper.stat("force_evaluations") == 1 + StabilityGuard.START_ITERATIONS
+
+
+def test_a_start_without_iterations_leaves_rk4_unlimited_in_both_engines(monkeypatch) -> None:
+    """No estimate (a NaN Rayleigh quotient): the limit stays inf, t_estimate is the start
+    time, as the Python guard does, and both engines run the same steps."""
+    monkeypatch.setattr(StabilityGuard, "START_ITERATIONS", 0)
+    system, _ = cases.berzeri_pendulum(4)
+    guard = python_guard(system)
+    assert guard.stable_step == math.inf and guard.t_estimate == 0.0
+    stepper = c_start(system)
+    assert stepper.stat("stable_step") == math.inf and math.isnan(stepper.stat("omega_max"))
+    assert stepper.stat("t_estimate") == 0.0 and stepper.stat("force_evaluations") == 1
+    python, c = both(system, integrator="rk4", time_step=1e-3, end_time=0.1)
+    assert python.ok and python.stats.steps == 100
+    assert_same_run(python, c)
+
+
+def test_the_c_rk4_run_evaluates_no_force_in_python(monkeypatch) -> None:
+    """The fixed cost of a C RK4 run is in C: Python's force evaluations (AncfProblem.forces)
+    are 0 for the C run and 51 + 4 for the Python loop's single step, the count both report."""
+    calls = []
+    forces = AncfProblem.forces
+
+    def counted(self, *args, **kwargs):
+        calls.append(1)
+        return forces(self, *args, **kwargs)
+
+    monkeypatch.setattr(AncfProblem, "forces", counted)
+    system, _ = cases.berzeri_pendulum(8)
+    options = {"integrator": "rk4", "time_step": 2e-3, "end_time": 2e-3}
+    python = run_dynamic(system, DynamicOptions(engine="python", **options))
+    assert len(calls) == python.stats.force_evaluations == StabilityGuard.START_ITERATIONS + 5
+    calls.clear()
+    c = run_dynamic(system, DynamicOptions(engine="c", **options))
+    assert c.extra["engine"] == "c" and c.ok and c.stats.steps == 1
+    assert len(calls) == 0 and c.stats.force_evaluations == python.stats.force_evaluations
 
 
 def test_end_time_between_steps_and_every(paper_pendulum) -> None:

@@ -155,11 +155,10 @@ class CStepper:
         trailing_arrays: dict[str, np.ndarray] | None = None,
     ) -> None:
         """Create the C stepper of a problem: the config and params of the integrator, the
-        step-size rules and the monitor, the start of RK4's stability guard, then
+        step-size rules and the monitor, RK4's stability guard (its start runs in C), then
         create(config, params, *model_arrays, q0, v0, mode, error_scale, *trailing_arrays);
         the model's own params (model_params) are set over the integrator's."""
         self.problem, self.options, self.library = problem, options, library
-        self.init_stats = SolverStats()
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
         q0, v0 = problem.initial_state()
@@ -204,29 +203,17 @@ class CStepper:
             params["error_coefficient"] = abs(alpha[3] - 1.0 / 6.0)
         elif options.integrator == "energy-conserving":
             params["error_coefficient"] = abs(0.25 - 1.0 / 6.0)
-        mode, refresh, refresh_iterations = np.zeros(problem.n), 0, 0
+        mode, refresh, refresh_iterations, start_iterations = np.zeros(problem.n), 0, 0, 0
         self.guard = StabilityGuard.start(problem.n)
         if options.integrator == "rk4":
-            # The start of the Python RK4 stepper: the stability limit from the first power
-            # iteration, the divergence scales and the vector the C refreshes start from.
+            # The C stepper starts as the Python RK4 stepper does: START_ITERATIONS power
+            # iterations from the guard's seeded vector at the initial state, before the first
+            # step (rk4_start); its limit comes back in the stats (reason). Python evaluates no
+            # force here, it passes the divergence scales and the guard before any estimate.
             q_scale, v_scale = problem.state_scales(q0, v0)
-
-            def acceleration(q, t):
-                return problem.acceleration(q, v0, t, self.init_stats)
-
-            base = acceleration(q0, self.t0)
-            self.guard.estimate(
-                acceleration,
-                problem.mass,
-                q0,
-                self.t0,
-                base,
-                StabilityGuard.START_ITERATIONS,
-                q_scale,
-            )
-            self.init_stats.factorizations = 0  # the C stepper factors (and counts) the mass
             mode, refresh = self.guard.mode, StabilityGuard.REFRESH
             refresh_iterations = StabilityGuard.REFRESH_ITERATIONS
+            start_iterations = StabilityGuard.START_ITERATIONS
             params.update(
                 stability=RK4_STABILITY,
                 stable_step=self.guard.stable_step,
@@ -244,6 +231,7 @@ class CStepper:
             "fixed": int(self.fixed),
             "refresh": refresh,
             "refresh_iterations": refresh_iterations,
+            "start_iterations": start_iterations,
             "watch_energy": int(problem.balanced),
             "order": stepper.order,
             "regrow_after": control.REGROW_AFTER,
@@ -326,11 +314,9 @@ class CStepper:
         return self.library.layout["status"][status]
 
     def solver_stats(self, wall_time: float) -> SolverStats:
-        stats = SolverStats(**{k: int(self.stat(k)) for k in STAT_FIELDS}, wall_time=wall_time)
-        stats.force_evaluations += self.init_stats.force_evaluations
-        stats.jacobian_evaluations += self.init_stats.jacobian_evaluations
-        stats.factorizations += self.init_stats.factorizations
-        return stats
+        """The run's counts, all from the C stepper (it evaluates every force, RK4's start
+        included), and its wall time."""
+        return SolverStats(**{k: int(self.stat(k)) for k in STAT_FIELDS}, wall_time=wall_time)
 
     def reason(self) -> str:
         """The Python loop's words for the reason of the last rejection or the failure."""

@@ -275,8 +275,10 @@ static int midpoint_attempt(Stepper *s, double t, double h)
 /* classical RK4 on (q, v) (explicit.RungeKutta4) */
 
 /* omega_max at (q, t) by power iteration on M^-1 K from acceleration differences at fixed v,
- * warm started from s->mode; base = a(q, v, t). Updates the stability limit when it succeeds
- * (stability.StabilityGuard.estimate). */
+ * warm started from s->mode; base = a(q, v, t). Updates the stability limit when it succeeds;
+ * when it fails before any estimate, t_estimate is still set to t
+ * (stability.StabilityGuard.estimate). The one power iteration of the C engine: the start
+ * (rk4_start) and the periodic refreshes (rk4_attempt) run it. */
 static void rk4_estimate(Stepper *s, const double *q, const double *v, double t,
                          const double *base, int64_t iterations)
 {
@@ -309,7 +311,18 @@ static void rk4_estimate(Stepper *s, const double *q, const double *v, double t,
         s->stats[STAT_OMEGA_MAX] = sqrt(rayleigh);
         s->stats[STAT_T_ESTIMATE] = t;
         s->stats[STAT_STABLE_STEP] = s->p[PARAM_STABILITY] / s->stats[STAT_OMEGA_MAX];
+    } else if (!isfinite(s->stats[STAT_T_ESTIMATE])) {
+        s->stats[STAT_T_ESTIMATE] = t;
     }
+}
+
+/* The guard's start before the first step (explicit.RungeKutta4.initialize): start_iterations
+ * power iterations at the initial state from the seeded vector in s->mode
+ * (StabilityGuard.start), about a(q0, v0, t0). */
+static void rk4_start(Stepper *s, double t0)
+{
+    model_acceleration(s, s->q, s->v, t0, s->k1);
+    rk4_estimate(s, s->q, s->v, t0, s->k1, s->start_iterations);
 }
 
 static int rk4_attempt(Stepper *s, double t, double h)

@@ -80,6 +80,7 @@ static Stepper *stepper_allocate(const int64_t *config, const double *params)
     s->even_split = config[CONFIG_EVEN_SPLIT];
     s->refresh = config[CONFIG_REFRESH];
     s->refresh_iterations = config[CONFIG_REFRESH_ITERATIONS];
+    s->start_iterations = config[CONFIG_START_ITERATIONS];
     memcpy(s->p, params, sizeof s->p);
     const int64_t band = s->band.ldab * n;
     s->assembly = stepper_vector(band);
@@ -137,6 +138,8 @@ static int stepper_begin(Stepper *s, int code, const double *q0, const double *v
         model_acceleration(s, s->q, s->v, t0, s->a);
         error_start(s, t0, s->v, s->a);
         model_start_energy(s, s->q);
+    } else if (s->integrator == INTEGRATOR_RK4) {
+        rk4_start(s, t0);
     }
     monitor_start(s, t0);
     *handle = s;

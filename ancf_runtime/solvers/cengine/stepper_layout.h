@@ -26,6 +26,7 @@
     NEXT(LOADS, "loads")                    /* point forces */                              \
     NEXT(REFRESH, "refresh")                /* RK4: steps between stability estimates */    \
     NEXT(REFRESH_ITERATIONS, "refresh_iterations") /* RK4: power iterations of each */      \
+    NEXT(START_ITERATIONS, "start_iterations") /* RK4: power iterations before step 1 */ \
     NEXT(WATCH_ENERGY, "watch_energy")      /* 1: the monitor watches the energy balance */ \
     NEXT(ORDER, "order")                    /* the controller's exponent 1/(order + 1) */   \
     NEXT(REGROW_AFTER, "regrow_after")      /* fixed steps: successes before doubling */    \
@@ -80,8 +81,8 @@
     NEXT(ENERGY_FLOOR, "energy_floor")                                                      \
     NEXT(ENERGY_GAIN, "energy_gain")        /* error control: a step's energy gain bound */ \
     NEXT(STABILITY, "stability")            /* RK4: |h omega| limit on the imaginary axis */ \
-    NEXT(STABLE_STEP, "stable_step")        /* RK4: initial estimate of the limit ... */    \
-    NEXT(OMEGA_MAX, "omega_max")            /* ... from omega_max at t_estimate */          \
+    NEXT(STABLE_STEP, "stable_step")        /* RK4: the guard before its start ... */       \
+    NEXT(OMEGA_MAX, "omega_max")            /* ... estimate (inf, nan, nan) */              \
     NEXT(T_ESTIMATE, "t_estimate")                                                          \
     NEXT(Q_SCALE, "q_scale")                /* RK4: scales of the divergence test */        \
     NEXT(V_SCALE, "v_scale")                /* and of the power iteration */                \

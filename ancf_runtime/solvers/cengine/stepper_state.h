@@ -56,7 +56,7 @@ typedef struct Stepper {
     double step_work, step_dissipated;
     /* RK4 stability guard: power-iteration vector, steps since the last estimate */
     double *mode, *trial;
-    int64_t refresh, refresh_iterations, since_estimate;
+    int64_t refresh, refresh_iterations, start_iterations, since_estimate;
     int started;
     /* scratch vectors of n */
     double *r, *f, *x, *y, *z, *mv, *k1, *k2, *k3, *k4, *v2, *v3, *v4, *stage;
