@@ -24,6 +24,7 @@ import numpy as np
 
 from ...core.element_inputs import extra_input_names
 from ...core.initial_state import InitialState
+from ...core.linalg import DENSE_LIMIT
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats
 from ...core.system import System
@@ -232,6 +233,8 @@ class CStepper:
             "refresh": refresh,
             "refresh_iterations": refresh_iterations,
             "start_iterations": start_iterations,
+            # RK4 solves with the constant mass at every stage: a dense M^-1 on small models
+            "dense_mass": int(options.integrator == "rk4" and problem.n <= DENSE_LIMIT),
             "watch_energy": int(problem.balanced),
             "order": stepper.order,
             "regrow_after": control.REGROW_AFTER,

@@ -27,6 +27,7 @@
     NEXT(REFRESH, "refresh")                /* RK4: steps between stability estimates */    \
     NEXT(REFRESH_ITERATIONS, "refresh_iterations") /* RK4: power iterations of each */      \
     NEXT(START_ITERATIONS, "start_iterations") /* RK4: power iterations before step 1 */ \
+    NEXT(DENSE_MASS, "dense_mass")          /* 1: the accelerations use a dense M^-1 */     \
     NEXT(WATCH_ENERGY, "watch_energy")      /* 1: the monitor watches the energy balance */ \
     NEXT(ORDER, "order")                    /* the controller's exponent 1/(order + 1) */   \
     NEXT(REGROW_AFTER, "regrow_after")      /* fixed steps: successes before doubling */    \

@@ -59,6 +59,7 @@ struct Model {
     double *mass, *mass_lu; /* the reduced mass matrix (band layout) and its LU */
     int64_t *mass_pivots;
     int64_t mass_upper;
+    double *mass_inverse; /* config dense_mass: M^-1, dense (band_inverse); NULL: the LU solves */
     double *gravity;      /* reduced gravity force */
     double *load_vectors; /* loads x n reduced point forces at full value */
     double *profiles;     /* the time profile of each point force, then the machines' (profiles.h) */
@@ -307,14 +308,15 @@ static void model_residual(Stepper *s, const double *q, const double *v, const d
     }
 }
 
-/* out = -M^-1 f(q, t), with the mass matrix factored at creation. */
+/* out = -M^-1 f(q, t), with the mass matrix factored (or inverted) at creation. */
 static void model_acceleration(Stepper *s, const double *q, const double *v, double t,
                                double *out)
 {
     const Model *m = s->model;
-    force(s, q, t, out, NULL);
+    double *f = m->mass_inverse ? s->f : out; /* f beside out for the product with M^-1 */
+    force(s, q, t, f, NULL);
     if (m->machines) { /* F(q, v, 0), and M + M_b(q) with bodies */
-        machines_dynamic(s, q, v, m->machines->zero, t, NULL, 1.0, out, NULL);
+        machines_dynamic(s, q, v, m->machines->zero, t, NULL, 1.0, f, NULL);
     }
     if (m->frames) { /* the frames' inertia, and the mass at t */
         frames_force(s, q, v, t, NULL, out, NULL);
@@ -338,6 +340,9 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
             return;
         }
         band_solve(&s->band, fr->mass_lu, fr->mass_pivots, fr->mass_upper, out);
+    } else if (m->mass_inverse) {
+        minus_dense_times(s->n, m->mass_inverse, f, out);
+        return;
     } else {
         band_solve(&s->band, m->mass_lu, m->mass_pivots, m->mass_upper, out);
     }
@@ -525,6 +530,7 @@ static void model_destroy(Model *m)
     }
     double *vectors[] = {m->offset,  m->length,   m->youngs_modulus, m->area,
                          m->second_moment, m->extra, m->element_mass, m->mass, m->mass_lu,
+                         m->mass_inverse,
                          m->gravity, m->load_vectors, m->profiles, m->energy0,
                          m->energy1, m->energy_scratch, m->elastic, m->applied,
                          m->power0, m->power1};
@@ -625,6 +631,18 @@ static Model *model_create(const Stepper *s, const int64_t *config, const double
     }
     memcpy(m->mass_lu, m->mass, (size_t)band * sizeof(double));
     *singular = band_factor(&s->band, m->mass_lu, m->mass_pivots, &m->mass_upper) != 0;
+    /* RK4's stages on a small model: one product with M^-1 instead of the LU's two triangular
+     * solves, whose chain of dependent rows bounds their speed (the mass turns with driven
+     * clamps, and bodies add to it: those keep their LU) */
+    const int bodies = m->machines && m->machines->bodies > 0;
+    if (config[CONFIG_DENSE_MASS] && !*singular && !m->frames && !bodies) {
+        m->mass_inverse = copy_of(NULL, n * n);
+        if (!m->mass_inverse) {
+            model_destroy(m);
+            return NULL;
+        }
+        band_inverse(&s->band, m->mass_lu, m->mass_pivots, m->mass_upper, m->mass_inverse);
+    }
     return m;
 }
 
