@@ -19,6 +19,7 @@ COMMANDS = [
     "sweep_plot",
     "formulations",
     "hard_cases",
+    "rk4_step_cost",
 ]
 
 
@@ -37,3 +38,14 @@ def test_benchmark_command_starts(name: str, form: str) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage: ")
+
+
+def test_work_precision_runs_rk4_at_the_largest_step_a_user_would_take() -> None:
+    """0.8 x RK4's stability limit, rounded down to 3 digits, leads the steps when it is above
+    the swept ones below it: Berzeri's limit 3.89 ms adds 3.11 ms before 2 ms; a limit whose
+    0.8 x is a swept step adds nothing; the stiff pendulum's 26.7 us adds 21.3 us."""
+    from benchmarks.precision.sweep import STEPS, rk4_steps
+
+    assert rk4_steps(STEPS, 3.89e-3) == [3.11e-3, *STEPS[1:]]
+    assert rk4_steps(STEPS, 1.25e-3) == list(STEPS[2:])  # 0.8 x 1.25 ms = 1 ms, swept
+    assert rk4_steps(STEPS, 2.67e-5) == [2.13e-5, 1.25e-4 / 8]

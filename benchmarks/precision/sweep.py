@@ -88,6 +88,26 @@ def rk4_limit(scene: Scene) -> float:
     return RK4_STABILITY / omega
 
 
+def largest_rk4_step(limit: float) -> float:
+    """RK4_SAFETY x the stability limit rounded down to 3 significant digits: the largest step
+    a user would take."""
+    step = RK4_SAFETY * limit
+    unit = 10.0 ** (math.floor(math.log10(step)) - 2)
+    return float(f"{math.floor(step / unit) * unit:.3g}")
+
+
+def rk4_steps(steps: tuple[float, ...], limit: float) -> list[float]:
+    """RK4's steps, largest first: the swept steps below RK4_SAFETY x the limit (else the
+    largest h = 1.25e-4 / 2^k below it), led by largest_rk4_step when it is above them all."""
+    stable = [h for h in steps if h <= RK4_SAFETY * limit]
+    if not stable:
+        candidates = [1.25e-4 / 2**k for k in range(1, 8)]
+        stable = [h for h in candidates if h <= RK4_SAFETY * limit][:1]
+    largest = largest_rk4_step(limit)
+    on_ladder = bool(stable) and largest <= max(stable) * (1 + 1e-9)
+    return stable if on_ladder else [largest, *stable]
+
+
 def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int) -> list[Point]:
     """The sweep of one scene."""
     n = scene.elements
@@ -171,15 +191,12 @@ def points_of(scene: Scene, steps: tuple[float, ...], quick: bool, repeats: int)
             )
     if quick:
         return out
-    # RK4 where stable: the swept steps below the limit, else the largest h = 1.25e-4 / 2^k.
+    # RK4 where stable: at 0.8 x its limit and at the swept steps below (rk4_steps).
     limit = rk4_limit(scene)
-    stable = [h for h in steps if h <= RK4_SAFETY * limit]
-    if not stable:
-        candidates = [1.25e-4 / 2**k for k in range(1, 8)]
-        stable = [h for h in candidates if h <= RK4_SAFETY * limit][:1]
-    for h in stable:
+    for h in rk4_steps(steps, limit):
         if scene.end_time / h <= RK4_MAX_STEPS:
-            ours("rk4", h, note=f"limit {limit:.3g} s")
+            largest = "0.8 x " if h == largest_rk4_step(limit) else ""
+            ours("rk4", h, note=f"{largest}limit {limit:.3g} s")
     for tol in scene.adaptive_tolerances:
         ours("adaptive-explicit", 1e-3, tolerance=tol, engine="python")
     if scene.key == "pendulum4":  # one point on the Python loop and on the NumPy kernels
