@@ -22,6 +22,8 @@ The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`
     newton_modes           full, modified and auto Newton side by side (benchmarks/results/
                            newton_modes.md): wall time, counts, error, difference from full
     monitor_cost           what the in-loop divergence monitor costs the Python loop
+    rk4_step_cost          the C engine's RK4 start and step on Berzeri's pendulum, side by
+                           side with other commits (--against REV ...)
 """
 
 from pathlib import Path

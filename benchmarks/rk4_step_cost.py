@@ -1,6 +1,6 @@
 """What an RK4 step and an RK4 start cost in the C engine, on issue 12's Berzeri pendulum.
 
-    python -m benchmarks.rk4_step_cost [--repeats 7] [--rounds 3] [--against REV]
+    python -m benchmarks.rk4_step_cost [--repeats 7] [--rounds 3] [--against REV ...]
 
 The work-precision benchmark's SCENES["berzeri"] (8 elements, 34 unknowns, banded mass), RK4
 at h = 2 ms in the C engine, where RK4 is the fastest curve at a tip error of 1e-3 m. Two runs:
@@ -10,10 +10,10 @@ own (stats.wall_time: creation, RK4's start estimate and the steps, not the resu
 and probes), after a warm-up run (compilation). The table also counts the force evaluations
 that the C run leaves to Python (the set-up's, which a C run should not have).
 
-With --against REV the same measurement runs on the commit REV too (its tree extracted with
+With --against REV the same measurement runs on each commit REV too (its tree extracted with
 `git archive` into a temporary folder, never checked out, and measured by this file),
 round-robin with this checkout's:
---rounds rounds of --repeats runs each, every round in a fresh subprocess per tree, so both see
+--rounds rounds of --repeats runs each, every round in a fresh subprocess per tree, so all see
 the same machine load. Prints a Markdown table.
 """
 
@@ -92,7 +92,8 @@ def _worker(tree: Path, repeats: int) -> dict[str, object]:
 
 def _extract(revision: str, folder: Path) -> Path:
     """The tree of `revision` (git archive) in folder/tree, with this file in its benchmarks/
-    (so that both trees are measured by the same code)."""
+    (so that every tree is measured by the same code)."""
+    folder.mkdir(parents=True)
     archive = folder / "tree.tar"
     with archive.open("wb") as out:
         subprocess.run(["git", "archive", revision], cwd=REPO_ROOT, stdout=out, check=True)
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="runs of each kind per round")
     parser.add_argument("--rounds", type=int, default=3, help="rounds (with --against)")
-    parser.add_argument("--against", metavar="REV", help="also measure this commit")
+    parser.add_argument("--against", metavar="REV", nargs="+", default=[], help="other commits")
     parser.add_argument("--worker", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker is not None:
@@ -131,8 +132,8 @@ def main(argv: list[str] | None = None) -> int:
     print(run_banner())
     trees = {"this checkout": Path(REPO_ROOT)}
     with tempfile.TemporaryDirectory() as folder:
-        if args.against:
-            trees = {args.against: _extract(args.against, Path(folder)), **trees}
+        for k, revision in enumerate(args.against):
+            trees = {**trees, revision: _extract(revision, Path(folder) / str(k))}
         rounds = args.rounds if args.against else 1
         runs: dict[str, list] = {name: [] for name in trees}
         for _ in range(rounds):
