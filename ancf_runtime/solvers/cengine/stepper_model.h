@@ -319,7 +319,7 @@ static void model_acceleration(Stepper *s, const double *q, const double *v, dou
         machines_dynamic(s, q, v, m->machines->zero, t, NULL, 1.0, f, NULL);
     }
     if (m->frames) { /* the frames' inertia, and the mass at t */
-        frames_force(s, q, v, t, NULL, out, NULL);
+        frames_force(s, q, v, t, NULL, f, NULL);
         frames_mass(s, t);
     }
     if (m->machines && m->machines->bodies > 0) {
