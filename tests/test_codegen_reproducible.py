@@ -113,11 +113,11 @@ def test_every_engine_header_is_compiled_through_the_generated_steppers() -> Non
     """test_generated_c_compiles_without_warnings checks a header only through the steppers that
     include it (directly or not): every ANCF stepper reaches every header but the floating
     frame's model and core, the floating-frame stepper every header but the ANCF model, its
-    machines, rotated nodes (stepper_frames*.h) and profiles and its core, and both the shared
+    machines, rotated nodes (stepper_frames*.h), profiles, dense M^-1 (dense.h) and its core, and both the shared
     loop (stepper_engine.h and what it includes)."""
     headers = {p.name for p in CENGINE.glob("*.h")}
     ancf = {"stepper_core.h", "stepper_model.h", "stepper_machines.h", "profiles.h"}
-    ancf |= {"stepper_frames.h", "stepper_frames_model.h", "stepper_machines_work.h"}
+    ancf |= {"stepper_frames.h", "stepper_frames_model.h", "stepper_machines_work.h", "dense.h"}
     frame = {"floating_frame_core.h", "floating_frame_model.h"}
     assert ancf | frame | {"stepper_engine.h"} <= headers
     steppers = sorted(GENERATED.glob("stepper_*.c"))

@@ -448,6 +448,7 @@ def test_a_source_without_includes_keeps_its_cache_key() -> None:
     assert core == ("stepper_core.h", (library.CENGINE_DIR / "stepper_core.h").read_text())
     assert {name for name, _ in others} == {
         "band.h",
+        "dense.h",
         "integrators.h",
         "profiles.h",
         "stepper_driver.h",

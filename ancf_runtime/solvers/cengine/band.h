@@ -171,35 +171,4 @@ static void band_solve(const BandShape *shape, const double *ab, const int64_t *
     }
 }
 
-/* The inverse of a band matrix from band_factor's LU, dense and column-major: column j is the
- * solve of the j-th unit vector. */
-static void band_inverse(const BandShape *shape, const double *ab, const int64_t *pivots,
-                         int64_t upper, double *inverse)
-{
-    const int64_t n = shape->n;
-    for (int64_t j = 0; j < n; ++j) {
-        double *column = inverse + j * n;
-        for (int64_t i = 0; i < n; ++i) {
-            column[i] = i == j ? 1.0 : 0.0;
-        }
-        band_solve(shape, ab, pivots, upper, column);
-    }
-}
-
-/* y = -A x for a dense column-major n x n A, column by column: no chain of dependent
- * operations (a triangular solve has one through all its rows), so it vectorizes. */
-static void minus_dense_times(int64_t n, const double *restrict a, const double *restrict x,
-                              double *restrict y)
-{
-    for (int64_t i = 0; i < n; ++i) {
-        y[i] = 0.0;
-    }
-    for (int64_t j = 0; j < n; ++j) {
-        const double *column = a + j * n, xj = x[j];
-        for (int64_t i = 0; i < n; ++i) {
-            y[i] -= column[i] * xj;
-        }
-    }
-}
-
 #endif /* ANCF_BAND_H */

@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "band.h"
+#include "dense.h"
 #include "stepper_layout.h"
 #include "stepper_state.h"
 
