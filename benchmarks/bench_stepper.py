@@ -62,8 +62,10 @@ def rk4_step(system: System) -> float:
     """Half the RK4 stability limit that the reference estimates at the start."""
     from ancf_runtime.core.results import SolverStats
     from ancf_runtime.solvers.dynamics.explicit import RungeKutta4
+    from ancf_runtime.solvers.dynamics.machines import ancf_problem
 
-    reference = RungeKutta4(system, DynamicOptions(integrator="rk4"), SolverStats())
+    options = DynamicOptions(integrator="rk4")
+    reference = RungeKutta4(ancf_problem(system), options, SolverStats())
     reference.initialize(0.0, *system.initial_state())
     return 0.5 * reference.guard.stable_step
 
