@@ -102,7 +102,7 @@ def test_rk4_matches_on_the_paper_pendulum_below_its_stability_limit(paper_pendu
 
 def test_rk4_matches_over_2_s_of_a_soft_pendulum(monkeypatch) -> None:
     """Berzeri's soft pendulum is stable for RK4 at h = 1 ms (limit 7.9 ms). Its 18 unknowns
-    are below DENSE_LIMIT, so the C stages multiply by a dense M^-1; with the LU's solves
+    are within DENSE_LIMIT, so the C stages multiply by a dense M^-1; with the LU's solves
     instead (DENSE_LIMIT = 0) the run is the same to round-off. Measured: q within 2.7e-12
     (dense) and 5.6e-12 (LU) of the Python loop's, 2.9e-12 of each other."""
     system, _ = cases.berzeri_pendulum(4)
