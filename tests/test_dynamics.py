@@ -255,6 +255,21 @@ def test_results_keep_every_nth_step_and_the_last(paper_pendulum) -> None:
     assert math.isclose(result.t[-1], 0.0105)
 
 
+def test_a_failure_names_the_smallest_stretch_inside_an_element() -> None:
+    """One free element, ends 0.5 L apart with unit slopes along the chord: the cubic's slope
+    r'(x) = 1 - 3 x + 3 x^2 (x = s / L) dips to 0.25 at mid-element while both ends hold
+    |r'| = 1. The diagnosis samples the element, as a fold of the Berzeri-Shabana pendulum's tip
+    element showed |r'| = 0.003 inside where its ends held 0.66."""
+    from ancf_runtime.solvers.dynamics.problem import AncfProblem
+
+    model = Model(gravity=(0.0, 0.0))
+    model.add_beam(Beam("arm", (0.0, 0.0), (1.0, 0.0), 1, 1000.0, 1e9, 1e-3, 1e-8))
+    system = System(model)
+    q = np.array([0.0, 0.0, 1.0, 0.0, 0.5, 0.0, 1.0, 0.0])
+    text = AncfProblem(system).diagnose(q, np.zeros(8), 0.0)
+    assert text.startswith("the smallest stretch is |r'| = 0.25 at beam arm at s = 0.5 m"), text
+
+
 def test_a_fixed_step_that_cannot_resolve_a_fold_stops_with_where_and_why() -> None:
     """Generalized-alpha at a fixed h = 1 ms on the 32-element Berzeri-Shabana pendulum: where
     the soft beam folds, no cut step converges (measured: t = 3.50 s). The run stops, says where

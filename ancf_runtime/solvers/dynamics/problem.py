@@ -467,26 +467,48 @@ class AncfProblem:
             return ""
         e = self._element_states(q, t)
         rates = np.ascontiguousarray(self.system.expand_rate(v, t, q)[self.system.element_dofs])
-        stretch = np.hypot(e[:, [2, 6]], e[:, [3, 7]])
+        stretch = self._stretch_along(e)
         speed = np.hypot(rates[:, [0, 4]], rates[:, [1, 5]])
         weakest = np.unravel_index(int(np.argmin(stretch)), stretch.shape)
         fastest = np.unravel_index(int(np.argmax(speed)), speed.shape)
+        where = weakest[1] / (DIAGNOSIS_POINTS - 1)
         return (
             f"the smallest stretch is |r'| = {stretch[weakest]:.3g} at "
-            f"{self.describe_end(int(weakest[0]), int(weakest[1]))}, the fastest point moves at "
+            f"{self.describe_point(int(weakest[0]), where)}, the fastest point moves at "
             f"{speed[fastest]:.3g} m/s at {self.describe_end(int(fastest[0]), int(fastest[1]))}"
         )
 
-    def describe_end(self, element: int, end: int) -> str:
-        """'beam arm at s = 0.45 m (element 1)' of an element's start (end 0) or end (1)."""
+    def _stretch_along(self, e: np.ndarray) -> np.ndarray:
+        """|r'| at DIAGNOSIS_POINTS evenly spaced points of every element (ends included):
+        an element folds inside (measured: |r'| = 0.003 at 0.88 of the Berzeri-Shabana
+        pendulum's tip element where its ends held 0.66)."""
+        ne = len(e)
+        positions = np.linspace(0.0, 1.0, DIAGNOSIS_POINTS)
+        state = np.zeros((ne * DIAGNOSIS_POINTS, 4))
+        self.system.common.point_state(
+            np.ascontiguousarray(np.repeat(e, DIAGNOSIS_POINTS, axis=0)),
+            np.tile(positions, ne),
+            np.repeat(self.system.length, DIAGNOSIS_POINTS),
+            state,
+        )
+        return np.hypot(state[:, 2], state[:, 3]).reshape(ne, DIAGNOSIS_POINTS)
+
+    def describe_point(self, element: int, where: float) -> str:
+        """'beam arm at s = 0.45 m (element 1)' of a point at `where` (0..1) of an element."""
         system = self.system
         beam = system.model.beams[int(system.element_beam[element])]
         local = element - system.beam_first_element[beam.name]
-        s = (local + end) * beam.length / beam.elements
+        s = (local + where) * beam.length / beam.elements
         return f"beam {beam.name} at s = {s:.4g} m (element {local})"
+
+    def describe_end(self, element: int, end: int) -> str:
+        """'beam arm at s = 0.45 m (element 1)' of an element's start (end 0) or end (1)."""
+        return self.describe_point(element, float(end))
 
 
 NOT_FINITE = "the state became NaN or inf"
+#: Points per element where a failure's diagnosis looks for the smallest stretch (ends included).
+DIAGNOSIS_POINTS = 17
 
 
 def stretch_reason(where: str, stretch: float) -> str:
