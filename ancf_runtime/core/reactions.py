@@ -66,7 +66,7 @@ def balance(
     elif dynamic:
         inertia_rhs = np.zeros((ns, system.n_full))
         balance_reduced = system.DT @ balance.T
-        mass_lu = system.layout.factor(system.mass_storage)
+        mass_lu = system.derived("mass_lu", (), lambda: system.layout.factor(system.mass_storage))
         reduced_acceleration = -system.layout.solve(mass_lu, np.asfortranarray(balance_reduced))
         acceleration = (system.D @ reduced_acceleration).T + inertia_rhs
         balance += (system.full_mass @ acceleration.T).T
@@ -134,6 +134,16 @@ def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dyna
     return balance
 
 
+def _joints(system: System) -> tuple[sps.csr_matrix, np.ndarray]:
+    """C (every joint equation's row over the full coordinates) and C C^T, once per System."""
+    rows = system.constraint_rows
+    r_idx = [r for r, row in enumerate(rows) for _ in row.coefficients]
+    c_idx = [k for row in rows for k in row.coefficients]
+    vals = [v for row in rows for v in row.coefficients.values()]
+    C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
+    return C, (C @ C.T).toarray()
+
+
 def ground_reactions(
     system: System,
     time: np.ndarray,
@@ -152,11 +162,9 @@ def ground_reactions(
     grounded = [j for j, joint in enumerate(system.model.joints) if joint.grounded]
     if not grounded or len(q) == 0:
         return {}
-    r_idx = [r for r, row in enumerate(rows) for _ in row.coefficients]
-    c_idx = [k for row in rows for k in row.coefficients]
-    vals = [v for row in rows for v in row.coefficients.values()]
-    C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
-    normal = (C @ C.T).toarray()
+    C, normal = system.derived(
+        "reactions.joint_matrix", system.model_state(), lambda: _joints(system)
+    )
     forces = balance(system, time, q, dynamic, static_factor, qd)
     frame_times = np.asarray(time, float) if dynamic else np.zeros(len(q))  # statics: t = 0
     if system.rotating:  # the joint rows hold in the drives' frames: qt = T^T q

@@ -22,7 +22,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...core.element_inputs import extra_input_names
 from ...core.initial_state import InitialState
 from ...core.probes import Probe
 from ...core.results import Result, SolverStats
@@ -45,9 +44,8 @@ from ..dynamics.stepper import (
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
-from .frames import frame_data
 from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
-from .machines import Packer
+from .model_arrays import packed_model
 
 __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
 
@@ -67,15 +65,6 @@ STAT_FIELDS = (
 )
 
 
-def extra_rows(system: System) -> np.ndarray:
-    """The C engine's extra array of the one element group: a row per element of every extra
-    input of its force kernel, in signature order (stepper_model.h)."""
-    group = system.groups[0]
-    names = extra_input_names(group.module.elastic_force)
-    columns = [group.inputs[name].reshape(system.n_elements, -1) for name in names]
-    return np.ascontiguousarray(np.hstack([np.zeros((system.n_elements, 0)), *columns]))
-
-
 class CStepper:
     """One running C stepper: the C state, the stored output rows and the statistics.
 
@@ -92,57 +81,16 @@ class CStepper:
         start: InitialState | None = None,
     ) -> None:
         self.system, self.plan = system, plan
-        library = plan.library
-        packer = Packer(system, library.layout)
-        point_loads = packer.point_loads()
-        machine_config, kernels, machine_data = packer.machines()
-        full_vectors = [system.gravity_force, *(v for v, _ in point_loads)]
-        frames = np.zeros(1)
-        if system.rotating:  # the driven clamps' rotated nodes, their profiles after the rest
-            frames, reduced = frame_data(
-                system, plan.full_map, full_vectors, packer.profile, library.layout["frame"]
-            )
-        profiles = packer.profiles()
-        extra = extra_rows(system)
-        config = {
-            "elements": system.n_elements,
-            "kl": plan.bandwidth,
-            "ku": plan.bandwidth,
-            "loads": len(point_loads),
-            "extras": extra.shape[1],
-            "profile_values": len(profiles),
-            **machine_config,
-            "frames": len(system.frames.profiles) if system.rotating else 0,
-        }
-        gravity = (
-            system.reduce(system.gravity_force)
-            if system.model.gravity != (0.0, 0.0)
-            else np.zeros(system.n)
+        model = packed_model(system, plan)
+        self.start(
+            ancf_problem(system, start),
+            options,
+            plan.library,
+            model.config,
+            model.arrays,
+            model.params,
+            model.trailing,
         )
-        applied = np.vstack([gravity, *(system.reduce(v) for v, _ in point_loads)])
-        if system.rotating:  # the reduced vectors without the rotated pairs (frame_data)
-            if system.model.gravity == (0.0, 0.0):
-                reduced[0] = np.zeros(system.n)
-            applied = np.vstack(reduced)
-        arrays = {
-            "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
-            "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
-            "length": system.length,
-            "youngs_modulus": system.youngs_modulus,
-            "area": system.area,
-            "second_moment": system.second_moment,
-            "extra": extra,
-            "mass": np.ascontiguousarray(system.element_mass, dtype=float),
-            "applied": np.ascontiguousarray(applied, dtype=float),
-            "profiles": profiles,
-        }
-        after = {"kernels": kernels, "machine_data": machine_data, "frames": frames}
-        params = {
-            "mass_damping": system.model.mass_damping,
-            "gravity_x": system.model.gravity[0],
-            "gravity_y": system.model.gravity[1],
-        }
-        self.start(ancf_problem(system, start), options, library, config, arrays, params, after)
 
     def start(
         self,
@@ -160,6 +108,7 @@ class CStepper:
         the model's own params (model_params) are set over the integrator's."""
         self.problem, self.options, self.library = problem, options, library
         self.init_stats = SolverStats()
+        self._guard: StabilityGuard | None = None
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
         q0, v0 = problem.initial_state()
@@ -205,7 +154,6 @@ class CStepper:
         elif options.integrator == "energy-conserving":
             params["error_coefficient"] = abs(0.25 - 1.0 / 6.0)
         mode, refresh, refresh_iterations = np.zeros(problem.n), 0, 0
-        self.guard = StabilityGuard.start(problem.n)
         if options.integrator == "rk4":
             # The start of the Python RK4 stepper: the stability limit from the first power
             # iteration, the divergence scales and the vector the C refreshes start from.
@@ -281,6 +229,13 @@ class CStepper:
         self._q = np.empty((0, problem.n))
         self._v = np.empty((0, problem.n))
         self.calls = 0
+
+    @property
+    def guard(self) -> StabilityGuard:
+        """RK4's stability guard (made on first use: only RK4 asks for it)."""
+        if self._guard is None:
+            self._guard = StabilityGuard.start(self.problem.n)
+        return self._guard
 
     def stat(self, name: str) -> float:
         return float(self.stats[self.library.index("stats", name)])
@@ -461,13 +416,16 @@ def run_dynamic_c(
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
     start: InitialState | None = None,
+    chosen: Plan | None = None,
 ) -> Result:
-    """run_dynamic on the C engine (from the reference, or from `start`); raises ValueError if
-    the system does not qualify."""
+    """run_dynamic on the C engine (from the reference, or from `start`; chosen: the plan of
+    the system, when the caller has it already); raises ValueError if the system does not
+    qualify."""
     start_wall = clock.perf_counter()
-    chosen, reason = plan(system, options)
     if chosen is None:
-        raise ValueError(f"engine 'c' cannot run this model: {reason}")
+        chosen, reason = plan(system, options)
+        if chosen is None:
+            raise ValueError(f"engine 'c' cannot run this model: {reason}")
     stepper = CStepper(system, options, chosen, start)
     trajectory, stats = run_chunks(stepper, options, progress, start_wall)
     return trajectory_result(

@@ -58,8 +58,12 @@ class Library:
     destroy: Any
     layout: dict[str, tuple[str, ...]]
 
+    def __post_init__(self) -> None:  # the positions of the names, looked up per stat read
+        positions = {g: {name: i for i, name in enumerate(v)} for g, v in self.layout.items()}
+        object.__setattr__(self, "_positions", positions)
+
     def index(self, group: str, name: str) -> int:
-        return self.layout[group].index(name)
+        return self._positions[group][name]
 
 
 def build_stepper(source: Path, compile: bool = True) -> Path:
@@ -153,9 +157,17 @@ def _coordinate_map(system: System) -> np.ndarray | None:
 
 
 def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
-    """(plan, "") when the C engine can run this system, else (None, reason)."""
-    if options.integrator not in ("generalized-alpha", "energy-conserving", "rk4"):
-        return None, f"integrator {options.integrator!r} has no C stepper"
+    """(plan, "") when the C engine can run this system, else (None, reason); found on the
+    System's first run with the integrator, then kept on it (System.derived): it depends on
+    the System and the integrator only."""
+    integrator = options.integrator
+    key = (integrator, system.model_state())
+    return system.derived(f"cengine.plan.{integrator}", key, lambda: _plan(system, integrator))
+
+
+def _plan(system: System, integrator: str) -> tuple[Plan | None, str]:
+    if integrator not in ("generalized-alpha", "energy-conserving", "rk4"):
+        return None, f"integrator {integrator!r} has no C stepper"
     if system.backend != "c":
         reason = system.common.numpy_reason or "the NumPy backend runs"
         return None, f"the element kernels run on NumPy ({reason})"
@@ -166,7 +178,7 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
     frame_reason = frames.unsupported(system)
     if frame_reason:
         return None, frame_reason
-    machine_reason = machines.unsupported(system, options.integrator)
+    machine_reason = machines.unsupported(system, integrator)
     if machine_reason:
         return None, machine_reason
     full_map = _coordinate_map(system)
@@ -183,8 +195,8 @@ def plan(system: System, options: DynamicOptions) -> tuple[Plan | None, str]:
         library = _load(source)
     except StepperUnavailable as error:
         return None, str(error)
-    if options.integrator not in library.layout["integrators"]:
-        return None, f"integrator {options.integrator!r} has no C stepper"
+    if integrator not in library.layout["integrators"]:
+        return None, f"integrator {integrator!r} has no C stepper"
     element_map = full_map[system.element_dofs]
     valid = element_map >= 0
     spread = np.where(valid, element_map, -1).max(axis=1) - np.where(

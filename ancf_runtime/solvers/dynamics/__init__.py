@@ -48,9 +48,9 @@ def _integrate(
     if options.engine != "python":
         from .. import cengine
 
-        fallback = cengine.unsupported_reason(system, options)
-        if not fallback:
-            return cengine.run_dynamic_c(system, options, probes, progress, start)
+        chosen, fallback = cengine.plan(system, options)
+        if chosen is not None:
+            return cengine.run_dynamic_c(system, options, probes, progress, start, chosen)
         if options.engine == "c":
             raise ValueError(f"engine 'c' cannot run this model: {fallback}")
         engine_extra["engine_fallback"] = fallback

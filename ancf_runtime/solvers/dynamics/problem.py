@@ -146,7 +146,14 @@ class AncfProblem:
     def energy_floor(self) -> float:
         """The energy below which growth means nothing here (J): ENERGY_FLOOR of the model's
         characteristic energy m |g| L + sum |F| L + sum |M| + T(0), so that the monitor never
-        mistakes the first steps from rest (energies near zero) for a blow-up."""
+        mistakes the first steps from rest (energies near zero) for a blow-up. From the
+        System's own initial state it is found once per System (System.derived)."""
+        if self.start is None:
+            system = self.system
+            return system.derived("energy_floor", system.model_state(), self._energy_floor)
+        return self._energy_floor()
+
+    def _energy_floor(self) -> float:
         system = self.system
         length = max(beam.length for beam in system.model.beams)
         mass = float(np.sum(system.density * system.area * system.length))
