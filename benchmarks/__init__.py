@@ -22,6 +22,8 @@ The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`
     newton_modes           full, modified and auto Newton side by side (benchmarks/results/
                            newton_modes.md): wall time, counts, error, difference from full
     monitor_cost           what the in-loop divergence monitor costs the Python loop
+    fixed_cost             the fixed cost of one C-engine run_dynamic call, part by part
+                           (--baseline REV: another commit side by side)
 """
 
 from pathlib import Path

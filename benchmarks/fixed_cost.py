@@ -1,6 +1,7 @@
 """The fixed cost of one run_dynamic call on the C engine, part by part.
 
     python -m benchmarks.fixed_cost [--calls 30] [--rounds 3] [--baseline REV] [--scenes ...]
+                                    [--out FILE]
 
 A call of a single 1 ms step (generalized-alpha, rho_inf 0.9, full Newton, the tip probe, as
 the work-precision benchmark runs ours) on the 4- and 16-element pendulums and on Berzeri's
@@ -51,7 +52,11 @@ def _both(name: str) -> tuple[tuple[str, str], ...]:
 PARTS: tuple[tuple[str, str, tuple[tuple[str, str], ...]], ...] = (
     ("call", "", (("ancf_runtime.solvers.dynamics", "run_dynamic"),)),
     ("budget", "call", ((f"{_R}.dynamics", "check_budget"), (f"{_R}.dynamics", "system_budget"))),
-    ("plan", "call", ((f"{_R}.cengine.library", "plan"), (f"{_R}.cengine.binding", "plan"))),
+    (
+        "plan",
+        "call",
+        tuple((f"{_R}.cengine{m}", "plan") for m in ("", ".library", ".binding")),
+    ),
     ("CStepper", "call", ((f"{_R}.cengine.binding", "CStepper.__init__"),)),
     ("model arrays", "CStepper", ((f"{_R}.cengine.model_arrays", "_pack"),)),
     ("packer.point_loads", "CStepper", ((f"{_R}.cengine.machines", "Packer.point_loads"),)),
@@ -272,13 +277,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--scenes", nargs="+", default=list(SCENE_KEYS))
     parser.add_argument("--baseline", help="a commit to measure side by side (e.g. main)")
+    parser.add_argument("--out", help="also write the table (Markdown) to this file")
     parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     keys = tuple(args.scenes)
     if args.json:  # one measurement for a side-by-side run
         print(json.dumps(measure(keys, args.calls)))
         return 0
-    print(f"load average at the start: {os.getloadavg()[0]:.2f}", flush=True)
+    load = os.getloadavg()[0]
     results: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as folder:
         checkouts = {"": Path(__file__).resolve().parent.parent}
@@ -288,11 +294,13 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(args.rounds):
             for name, tree in checkouts.items():
                 _merge(results.setdefault(name, {}), _measure_in(tree, keys, args.calls))
-    print(table(results, keys))
-    print(
-        f"\n{args.rounds} rounds x {args.calls} calls per scene and checkout; "
-        f"load average at the end: {os.getloadavg()[0]:.2f}"
+    text = (
+        f"{table(results, keys)}\n\n{args.rounds} rounds x {args.calls} calls per scene and "
+        f"checkout; load average at the start {load:.2f}, at the end {os.getloadavg()[0]:.2f}\n"
     )
+    print(text, end="")
+    if args.out:
+        Path(args.out).write_text(text)
     return 0
 
 

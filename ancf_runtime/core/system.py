@@ -12,22 +12,19 @@ clamp has T = I and runs exactly as before. Element loops are vectorized kernel 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TypeVar
 
 import numpy as np
 import scipy.sparse as sps
 
 from .. import kernels
 from .constraints import constraint_rows, eliminate
+from .derived import Derived, model_state
 from .element_inputs import group_inputs, kernel_inputs, module_extra_inputs
 from .errors import ModelError
 from .frames import RotatedNodes
 from .linalg import MatrixLayout
 from .model import N_DOF, Formulation, Joint, Model, Point
-
-T = TypeVar("T")
 
 
 @functools.cache
@@ -35,15 +32,6 @@ def _cached_path(transform_shape: tuple[int, ...], block_shape: tuple[int, ...])
     """The contraction path einsum(optimize=True) picks for these shapes, found once."""
     transform, blocks = np.empty(transform_shape), np.empty(block_shape)
     return np.einsum_path("bia,bij,bjc->bac", transform, blocks, transform, optimize=True)[0]
-
-
-def _equal(a: tuple, b: tuple) -> bool:
-    """a == b for derived() keys: the same objects (the usual case) or equal values; values
-    that do not compare (arrays) count as changed."""
-    try:
-        return bool(a == b)
-    except (ValueError, TypeError):
-        return False
 
 
 def _path(transform: np.ndarray, blocks: np.ndarray) -> list:
@@ -94,7 +82,8 @@ class System:
     def __init__(self, model: Model, backend: str = "auto") -> None:
         model.validate()
         self.model = model
-        self._derived: dict[str, tuple[tuple, object]] = {}  # see derived()
+        #: what runs derive from this System alone, kept (core/derived.py)
+        self.derived = Derived()
         self.common = kernels.load_common(backend)
         self._layout_coordinates()
         self._load_groups(backend)
@@ -108,31 +97,8 @@ class System:
         self._prepare_loads()
 
     def model_state(self) -> tuple:
-        """The Model's values that analyses read at call time rather than at construction (the
-        Model is a mutable dataclass): gravity, mass damping and the loads, motors, bodies,
-        beams and joints. A value derived() under this key is rebuilt when one of them changes."""
-        m = self.model
-        return (
-            m.gravity,
-            m.mass_damping,
-            m.initial_angular_velocity,
-            tuple(m.loads),
-            tuple(m.motors),
-            tuple(m.bodies),
-            tuple(m.beams),
-            tuple(m.joints),
-        )
-
-    def derived(self, name: str, key: tuple, build: Callable[[], T]) -> T:
-        """A value that an analysis derives from this System alone (e.g. the C engine's packed
-        model, the energy floor), built on first use and kept while `key` (model_state() and
-        whatever else it depends on) stays equal: the second run on a System skips the work."""
-        cached = self._derived.get(name)
-        if cached is not None and _equal(cached[0], key):
-            return cached[1]  # type: ignore[return-value]
-        value = build()
-        self._derived[name] = (key, value)
-        return value
+        """The key of what runs derive from this System (derived.model_state)."""
+        return model_state(self.model)
 
     # ------------------------------------------------------------------ coordinates
     def _layout_coordinates(self) -> None:

@@ -44,7 +44,7 @@ from ..dynamics.stepper import (
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
-from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
+from .library import STEPPER_ABI_VERSION, CArrays, Library, Plan, StepperUnavailable, plan
 from .model_arrays import packed_model
 
 __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
@@ -52,6 +52,7 @@ __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
 CHUNK_SECONDS = 0.05  # wall time per C call: progress reports and Ctrl-C stay responsive
 PROGRESS_SECONDS = 0.2  # at most one progress report per this much wall time, as in dynamics
 MAX_CHUNK_STEPS = 100_000
+OUTPUTS = ("_t", "_q", "_v", "_work", "_dissipated")  # the stored rows, in run()'s order
 STAT_FIELDS = (
     "steps",
     "rejected_steps",
@@ -98,9 +99,9 @@ class CStepper:
         options: DynamicOptions,
         library: Library,
         model_config: dict[str, int],
-        model_arrays: dict[str, np.ndarray],
+        model_arrays: CArrays | dict[str, np.ndarray],
         model_params: dict[str, float] | None = None,
-        trailing_arrays: dict[str, np.ndarray] | None = None,
+        trailing_arrays: CArrays | dict[str, np.ndarray] | None = None,
     ) -> None:
         """Create the C stepper of a problem: the config and params of the integrator, the
         step-size rules and the monitor, the start of RK4's stability guard, then
@@ -200,19 +201,21 @@ class CStepper:
             **model_config,
         }
         params.update(model_params or {})
-        arrays = {
-            "config": np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
-            "params": np.array([params[k] for k in library.layout["params"]], dtype=float),
-            **model_arrays,
-            "q0": np.ascontiguousarray(q0, dtype=float),
-            "v0": np.ascontiguousarray(v0, dtype=float),
-            "mode": np.ascontiguousarray(mode, dtype=float),
-            "error_scale": np.ascontiguousarray(problem.error_scale, dtype=float),
-            **(trailing_arrays or {}),
-        }
-        arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
+        head = (
+            np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
+            np.array([params[k] for k in library.layout["params"]], dtype=float),
+        )
+        state = tuple(np.ascontiguousarray(a, dtype=float) for a in (q0, v0, mode))
+        scale = np.ascontiguousarray(problem.error_scale, dtype=float)
+        model, trailing = CArrays.of(model_arrays), CArrays.of(trailing_arrays)
         handle = ctypes.c_void_p()
-        code = library.create(*(a.ctypes.data for a in arrays.values()), ctypes.byref(handle))
+        code = library.create(
+            *(a.ctypes.data for a in head),
+            *model.addresses,
+            *(a.ctypes.data for a in (*state, scale)),
+            *trailing.addresses,
+            ctypes.byref(handle),
+        )
         if code == 1:
             raise MemoryError("the C stepper could not allocate its workspace")
         if code == 2:
@@ -223,6 +226,7 @@ class CStepper:
         self._finalizer = weakref.finalize(self, library.destroy, handle)
         self.stats = np.zeros(len(library.layout["stats"]))
         self.filled = np.zeros(1, dtype=np.int64)
+        self._stats_address, self._filled_address = self.stats.ctypes.data, self.filled.ctypes.data
         self._t = np.empty(0)
         self._work = np.empty(0)
         self._dissipated = np.empty(0)
@@ -254,11 +258,12 @@ class CStepper:
         if len(self._t) - filled >= rows:
             return
         capacity = max(2 * len(self._t), filled + rows, 16)
-        for name in ("_t", "_work", "_dissipated", "_q", "_v"):
+        for name in OUTPUTS:
             old = getattr(self, name)
             new = np.empty((capacity, *old.shape[1:]))
             new[:filled] = old[:filled]
             setattr(self, name, new)
+        self._outputs = tuple(getattr(self, name).ctypes.data for name in OUTPUTS)
 
     def advance(self, max_steps: int, t_stop: float = math.inf) -> str:
         """Run up to max_steps steps (or to t_stop); returns the status name."""
@@ -269,13 +274,9 @@ class CStepper:
             t_stop,
             max_steps,
             capacity - int(self.filled[0]),
-            self.filled.ctypes.data,
-            self._t.ctypes.data,
-            self._q.ctypes.data,
-            self._v.ctypes.data,
-            self._work.ctypes.data,
-            self._dissipated.ctypes.data,
-            self.stats.ctypes.data,
+            self._filled_address,
+            *self._outputs,
+            self._stats_address,
         )
         self.calls += 1
         return self.library.layout["status"][status]

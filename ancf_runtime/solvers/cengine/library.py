@@ -135,6 +135,21 @@ def _bind(source: Path, library: ctypes.CDLL, create_arguments: int) -> Library:
     return Library(create, run, state, destroy, layout)
 
 
+class CArrays:
+    """Arrays for create(), C-contiguous, in its order, with their addresses found once: the
+    ANCF model's are packed once per System (model_arrays.py), and reading an array's address
+    costs about 1 us each."""
+
+    def __init__(self, arrays: dict[str, np.ndarray]) -> None:
+        self.arrays = {name: np.ascontiguousarray(a) for name, a in arrays.items()}
+        self.addresses = tuple(a.ctypes.data for a in self.arrays.values())
+
+    @classmethod
+    def of(cls, arrays: CArrays | dict[str, np.ndarray] | None) -> CArrays:
+        """arrays as CArrays (None: none)."""
+        return arrays if isinstance(arrays, CArrays) else cls(arrays or {})
+
+
 @dataclass(frozen=True)
 class Plan:
     """What the C engine needs of a qualifying system."""

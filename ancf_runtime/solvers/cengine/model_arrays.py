@@ -17,7 +17,7 @@ import numpy as np
 from ...core.element_inputs import extra_input_names
 from ...core.system import System
 from .frames import frame_data
-from .library import Plan
+from .library import CArrays, Plan
 from .machines import Packer
 
 
@@ -26,9 +26,9 @@ class ModelArrays:
     """The model's config entries, arrays (before q0), params and trailing arrays of create()."""
 
     config: dict[str, int]
-    arrays: dict[str, np.ndarray]
+    arrays: CArrays
     params: dict[str, float]
-    trailing: dict[str, np.ndarray]
+    trailing: CArrays
 
 
 def extra_rows(system: System) -> np.ndarray:
@@ -98,8 +98,4 @@ def _pack(system: System, plan: Plan) -> ModelArrays:
         "gravity_x": system.model.gravity[0],
         "gravity_y": system.model.gravity[1],
     }
-    return ModelArrays(config, _contiguous(arrays), params, _contiguous(trailing))
-
-
-def _contiguous(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    return {name: np.ascontiguousarray(array) for name, array in arrays.items()}
+    return ModelArrays(config, CArrays(arrays), params, CArrays(trailing))

@@ -114,15 +114,23 @@ class AncfProblem:
         self.start_time = start.time if start is not None else 0.0
         self.n = system.n
         self.layout = system.layout
-        length = max(beam.length for beam in system.model.beams)
-        full_scale = np.where(np.arange(system.n_full) % 4 < 2, length, 1.0)
-        self.error_scale = full_scale[system.independent]  # positions / L, slopes / 1
+        self.error_scale = system.derived("error_scale", system.model_state(), self._error_scale)
         self.balanced = not system.rotating  # a driven clamp does unaccounted work
         self._mass_lu: Factorization | None = None
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
         self._checked: tuple[np.ndarray, float, np.ndarray] | None = None
         self._gravity: tuple[np.ndarray, float] | None = None
+
+    def _error_scale(self) -> np.ndarray:
+        """Per reduced coordinate, what its local error is measured against: positions / L
+        (the longest beam), slopes / 1."""
+        system = self.system
+        length = max(beam.length for beam in system.model.beams)
+        full_scale = np.where(np.arange(system.n_full) % 4 < 2, length, 1.0)
+        scale = full_scale[system.independent]
+        scale.setflags(write=False)  # shared by every problem of the System (derived)
+        return scale
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
