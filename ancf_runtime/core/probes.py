@@ -189,10 +189,13 @@ def energies(system: System, q: np.ndarray, qd: np.ndarray | None) -> dict[str, 
         )
         elastic = np.zeros((m * ne, 2))
         for group in system.groups:
-            index = (np.arange(m)[:, None] * ne + group.elements[None, :]).ravel()
-            out = np.zeros((len(index), 2))
             kernel = group.module.elastic_energy
             inputs = kernel_inputs(system, group, kernel, repeat=m)
+            if len(system.groups) == 1:  # all the elements, in order: the rows as they are
+                kernel(rows, *inputs, elastic)
+                continue
+            index = (np.arange(m)[:, None] * ne + group.elements[None, :]).ravel()
+            out = np.zeros((len(index), 2))
             kernel(np.ascontiguousarray(rows[index]), *inputs, out)
             elastic[index] = out
         result["axial"][chunk] = elastic[:, 0].reshape(m, ne).sum(axis=1)

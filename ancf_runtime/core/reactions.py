@@ -35,10 +35,13 @@ def balance(
     rows = np.ascontiguousarray(q[:, system.element_dofs].reshape(ns * ne, 8))
     forces = np.empty((ns * ne, 8))
     for group in system.groups:
-        index = (np.arange(ns)[:, None] * ne + group.elements[None, :]).ravel()
-        out = np.empty((len(index), 8))
         kernel = group.module.elastic_force
         inputs = kernel_inputs(system, group, kernel, repeat=ns)
+        if len(system.groups) == 1:  # all the elements, in order: the rows as they are
+            kernel(rows, *inputs, forces, None)
+            continue
+        index = (np.arange(ns)[:, None] * ne + group.elements[None, :]).ravel()
+        out = np.empty((len(index), 8))
         kernel(np.ascontiguousarray(rows[index]), *inputs, out, None)
         forces[index] = out
     flat = (np.arange(ns)[:, None, None] * system.n_full + system.element_dofs[None]).ravel()

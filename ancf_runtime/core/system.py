@@ -11,6 +11,7 @@ clamp has T = I and runs exactly as before. Element loops are vectorized kernel 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 from dataclasses import dataclass, field
 
@@ -151,10 +152,19 @@ class System:
         self.backend = self.common.backend
 
     def locate(self, point: Point) -> Location:
-        """Element and Y of a beam point (an interior node is Y = 0 of the element after it)."""
+        """Element and Y of a beam point (an interior node is Y = 0 of the element after it);
+        found once per point (every run's probes and reactions ask again)."""
+        found = self.derived("locations", self.model_state(), dict)
+        try:
+            return found[point]
+        except (KeyError, TypeError):  # new, or a point that does not hash
+            pass
         self.model.check_point(point, "point")
         elements, positions = self.locate_arc(point.beam, np.array([point.arc_length]))
-        return Location(int(elements[0]), float(positions[0]))
+        location = Location(int(elements[0]), float(positions[0]))
+        with contextlib.suppress(TypeError):  # a point that does not hash: not kept
+            found[point] = location
+        return location
 
     def locate_arc(self, beam_name: str, arc_length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Elements and Y of many arc lengths (m) along one beam, vectorized; see locate."""
