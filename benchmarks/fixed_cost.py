@@ -1,7 +1,7 @@
 """The fixed cost of one run_dynamic call on the C engine, part by part.
 
     python -m benchmarks.fixed_cost [--calls 30] [--rounds 3] [--baseline REV] [--scenes ...]
-                                    [--out FILE]
+                                    [--blas-threads N] [--out FILE]
 
 A call of a single 1 ms step (generalized-alpha, rho_inf 0.9, full Newton, the tip probe, as
 the work-precision benchmark runs ours) on the 4- and 16-element pendulums and on Berzeri's
@@ -220,9 +220,14 @@ def _baseline_tree(revision: str, folder: Path) -> Path:
     return folder / "tree"
 
 
-def _measure_in(tree: Path, keys: tuple[str, ...], calls: int) -> dict:
-    """measure() in a subprocess that imports ancf_runtime and benchmarks from tree."""
+def _measure_in(
+    tree: Path, keys: tuple[str, ...], calls: int, blas_threads: int | None = None
+) -> dict:
+    """measure() in a subprocess that imports ancf_runtime and benchmarks from tree (with
+    OPENBLAS_NUM_THREADS = blas_threads, if given)."""
     environment = {**os.environ, "PYTHONPATH": str(tree)}
+    if blas_threads is not None:
+        environment["OPENBLAS_NUM_THREADS"] = str(blas_threads)
     command = [sys.executable, str(Path(__file__).resolve()), "--json", "--calls", str(calls)]
     done = subprocess.run(
         [*command, "--scenes", *keys], cwd=tree, env=environment, capture_output=True, text=True
@@ -277,6 +282,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--scenes", nargs="+", default=list(SCENE_KEYS))
     parser.add_argument("--baseline", help="a commit to measure side by side (e.g. main)")
+    parser.add_argument(
+        "--blas-threads",
+        type=int,
+        help="OPENBLAS_NUM_THREADS of the measurements (default: as set): the reactions' "
+        "multi-column LU solve waits ~8 ms for a second OpenBLAS thread on a busy machine",
+    )
     parser.add_argument("--out", help="also write the table (Markdown) to this file")
     parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -285,6 +296,7 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(measure(keys, args.calls)))
         return 0
     load = os.getloadavg()[0]
+    threads = args.blas_threads or os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     results: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as folder:
         checkouts = {"": Path(__file__).resolve().parent.parent}
@@ -293,10 +305,12 @@ def main(argv: list[str] | None = None) -> int:
             checkouts = {args.baseline: base, "this": checkouts[""]}
         for _ in range(args.rounds):
             for name, tree in checkouts.items():
-                _merge(results.setdefault(name, {}), _measure_in(tree, keys, args.calls))
+                measured = _measure_in(tree, keys, args.calls, args.blas_threads)
+                _merge(results.setdefault(name, {}), measured)
     text = (
         f"{table(results, keys)}\n\n{args.rounds} rounds x {args.calls} calls per scene and "
-        f"checkout; load average at the start {load:.2f}, at the end {os.getloadavg()[0]:.2f}\n"
+        f"checkout; load average at the start {load:.2f}, at the end {os.getloadavg()[0]:.2f}; "
+        f"OPENBLAS_NUM_THREADS {threads}\n"
     )
     print(text, end="")
     if args.out:
