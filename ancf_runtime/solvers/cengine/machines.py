@@ -93,9 +93,10 @@ class Packer:
         fields = self.layout["profile"]
         records = np.array(self.records or [np.zeros(len(fields))])
         start = records.size
-        tables = records[:, fields.index("kind")] == self.layout["profile_kinds"].index("table")
-        records[tables, fields.index("offset")] += start
-        return np.ascontiguousarray(np.r_[records.ravel(), self.tables], dtype=float)
+        table = records[:, fields.index("kind")] == self.layout["profile_kinds"].index("table")
+        records[table, fields.index("offset")] += start
+        tables = np.asarray(self.tables, dtype=float)
+        return np.ascontiguousarray(np.concatenate([records.ravel(), tables]), dtype=float)
 
     def point_loads(self) -> list[tuple[np.ndarray, int]]:
         """(full vector, profile) of every point force and global distributed load, in order;

@@ -168,7 +168,8 @@ class AncfProblem:
         loads = sum(load_energy_scale(ld, system.model, length) for ld in system.model.loads)
         q0, v0 = self.initial_state()
         _, v_full = self.full(q0, v0, self.start_time)
-        kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
+        # at rest T(0) is 0 (the product would give 0.0 or -0.0, the same floor below)
+        kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full)) if v_full.any() else 0.0
         gravity = mass * float(np.hypot(*system.model.gravity)) * length
         return ENERGY_FLOOR * (gravity + loads + kinetic) + 1e-300
 
