@@ -1,7 +1,7 @@
 """The fixed cost of one run_dynamic call on the C engine, part by part.
 
     python -m benchmarks.fixed_cost [--calls 30] [--rounds 3] [--baseline REV] [--scenes ...]
-                                    [--blas-threads N] [--out FILE]
+                                    [--blas-threads N] [--fresh] [--out FILE]
 
 A call of a single 1 ms step (generalized-alpha, rho_inf 0.9, full Newton, the tip probe, as
 the work-precision benchmark runs ours) on the 4- and 16-element pendulums and on Berzeri's
@@ -10,8 +10,9 @@ steps. Each part is timed by a wrapper around the function that does it (plan, t
 of the model's arrays, create(), the run, the Result's energies, probes and reactions);
 "self" is the time of a parent outside its timed parts. The totals are measured apart,
 without the wrappers: the whole call and stats.wall_time (which starts in run_dynamic_c),
-repeated on one System and the first call on a freshly built System (its build untimed).
-Medians over all calls of all rounds, in ms.
+repeated on one System and the first call on a freshly built System (its build untimed, as
+the work-precision benchmark runs). The parts are timed on repeated calls, or with --fresh on
+first calls. Medians over all calls of all rounds, in ms.
 
 --baseline REV measures the commit REV too (git archive into a temporary folder, run there in
 a subprocess), the two alternating round by round, and prints them side by side.
@@ -153,8 +154,12 @@ def _patch(timer: Timer, library: Any) -> list[Callable[[], None]]:
     return undo
 
 
-def measure(keys: tuple[str, ...], calls: int) -> dict[str, dict[str, list[float]]]:
-    """Per scene: label -> the times of `calls` calls (s); "self:" labels for the parents."""
+def measure(
+    keys: tuple[str, ...], calls: int, fresh: bool = False
+) -> dict[str, dict[str, list[float]]]:
+    """Per scene: label -> the times of `calls` calls (s); "self:" labels for the parents.
+    The parts are timed on repeated calls on one System, or (fresh) each call on a freshly
+    built System."""
     from ancf_runtime import DynamicOptions
     from ancf_runtime.solvers import dynamics
     from ancf_runtime.solvers.cengine.library import plan
@@ -195,6 +200,10 @@ def measure(keys: tuple[str, ...], calls: int) -> dict[str, dict[str, list[float
         try:
             gc.collect()
             for _ in range(calls):
+                if fresh:  # built untimed, as the work-precision benchmark does
+                    system, probes = build_ours(SCENES[key], "c")
+                    probes = probes[:1]
+                    gc.collect()
                 timer.reset()
                 dynamics.run_dynamic(system, options, probes)
                 for label, value in timer.inclusive.items():
@@ -221,7 +230,7 @@ def _baseline_tree(revision: str, folder: Path) -> Path:
 
 
 def _measure_in(
-    tree: Path, keys: tuple[str, ...], calls: int, blas_threads: int | None = None
+    tree: Path, keys: tuple[str, ...], calls: int, blas_threads: int | None, fresh: bool
 ) -> dict:
     """measure() in a subprocess that imports ancf_runtime and benchmarks from tree (with
     OPENBLAS_NUM_THREADS = blas_threads, if given)."""
@@ -229,6 +238,7 @@ def _measure_in(
     if blas_threads is not None:
         environment["OPENBLAS_NUM_THREADS"] = str(blas_threads)
     command = [sys.executable, str(Path(__file__).resolve()), "--json", "--calls", str(calls)]
+    command += ["--fresh"] if fresh else []
     done = subprocess.run(
         [*command, "--scenes", *keys], cwd=tree, env=environment, capture_output=True, text=True
     )
@@ -288,12 +298,15 @@ def main(argv: list[str] | None = None) -> int:
         help="OPENBLAS_NUM_THREADS of the measurements (default: as set): the reactions' "
         "multi-column LU solve waits ~8 ms for a second OpenBLAS thread on a busy machine",
     )
+    parser.add_argument(
+        "--fresh", action="store_true", help="time the parts on first calls on fresh Systems"
+    )
     parser.add_argument("--out", help="also write the table (Markdown) to this file")
     parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     keys = tuple(args.scenes)
     if args.json:  # one measurement for a side-by-side run
-        print(json.dumps(measure(keys, args.calls)))
+        print(json.dumps(measure(keys, args.calls, args.fresh)))
         return 0
     load = os.getloadavg()[0]
     threads = args.blas_threads or os.environ.get("OPENBLAS_NUM_THREADS", "unset")
@@ -305,12 +318,13 @@ def main(argv: list[str] | None = None) -> int:
             checkouts = {args.baseline: base, "this": checkouts[""]}
         for _ in range(args.rounds):
             for name, tree in checkouts.items():
-                measured = _measure_in(tree, keys, args.calls, args.blas_threads)
+                measured = _measure_in(tree, keys, args.calls, args.blas_threads, args.fresh)
                 _merge(results.setdefault(name, {}), measured)
     text = (
         f"{table(results, keys)}\n\n{args.rounds} rounds x {args.calls} calls per scene and "
         f"checkout; load average at the start {load:.2f}, at the end {os.getloadavg()[0]:.2f}; "
-        f"OPENBLAS_NUM_THREADS {threads}\n"
+        f"OPENBLAS_NUM_THREADS {threads}; parts timed on "
+        f"{'first calls on fresh Systems' if args.fresh else 'repeated calls on one System'}\n"
     )
     print(text, end="")
     if args.out:
