@@ -167,9 +167,10 @@ class AncfProblem:
         mass = float(np.sum(system.density * system.area * system.length))
         loads = sum(load_energy_scale(ld, system.model, length) for ld in system.model.loads)
         q0, v0 = self.initial_state()
-        _, v_full = self.full(q0, v0, self.start_time)
-        # at rest T(0) is 0 (the product would give 0.0 or -0.0, the same floor below)
-        kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full)) if v_full.any() else 0.0
+        kinetic = 0.0  # at rest (the product would give 0.0 or -0.0: the same floor below)
+        if system.rotating or v0.any():
+            v_full = system.expand_rate(v0, self.start_time, q0)
+            kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
         gravity = mass * float(np.hypot(*system.model.gravity)) * length
         return ENERGY_FLOOR * (gravity + loads + kinetic) + 1e-300
 
