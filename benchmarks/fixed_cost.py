@@ -189,10 +189,10 @@ def measure(
             samples.setdefault(TOTALS[0], []).append(time.perf_counter() - start)
             samples.setdefault(TOTALS[1], []).append(result.stats.wall_time)
         for _ in range(calls):
-            fresh, fresh_probes = build_ours(SCENES[key], "c")
+            new, new_probes = build_ours(SCENES[key], "c")
             gc.collect()
             start = time.perf_counter()
-            result = run_dynamic(fresh, options, fresh_probes[:1])
+            result = run_dynamic(new, options, new_probes[:1])
             samples.setdefault(TOTALS[2], []).append(time.perf_counter() - start)
             samples.setdefault(TOTALS[3], []).append(result.stats.wall_time)
         timer = Timer()
