@@ -24,6 +24,8 @@ The reports (each `python benchmarks/<name>.py` or `python -m benchmarks.<name>`
     monitor_cost           what the in-loop divergence monitor costs the Python loop
     rk4_step_cost          the C engine's RK4 start and step on Berzeri's pendulum, side by
                            side with other commits (--against REV ...)
+    fixed_cost             the fixed cost of one C-engine run_dynamic call, part by part
+                           (--baseline REV: another commit side by side)
 """
 
 from pathlib import Path

@@ -35,10 +35,13 @@ def balance(
     rows = np.ascontiguousarray(q[:, system.element_dofs].reshape(ns * ne, 8))
     forces = np.empty((ns * ne, 8))
     for group in system.groups:
-        index = (np.arange(ns)[:, None] * ne + group.elements[None, :]).ravel()
-        out = np.empty((len(index), 8))
         kernel = group.module.elastic_force
         inputs = kernel_inputs(system, group, kernel, repeat=ns)
+        if len(system.groups) == 1:  # all the elements, in order: the rows as they are
+            kernel(rows, *inputs, forces, None)
+            continue
+        index = (np.arange(ns)[:, None] * ne + group.elements[None, :]).ravel()
+        out = np.empty((len(index), 8))
         kernel(np.ascontiguousarray(rows[index]), *inputs, out, None)
         forces[index] = out
     flat = (np.arange(ns)[:, None, None] * system.n_full + system.element_dofs[None]).ravel()
@@ -66,7 +69,7 @@ def balance(
     elif dynamic:
         inertia_rhs = np.zeros((ns, system.n_full))
         balance_reduced = system.DT @ balance.T
-        mass_lu = system.layout.factor(system.mass_storage)
+        mass_lu = system.derived("mass_lu", (), lambda: system.layout.factor(system.mass_storage))
         reduced_acceleration = -system.layout.solve(mass_lu, np.asfortranarray(balance_reduced))
         acceleration = (system.D @ reduced_acceleration).T + inertia_rhs
         balance += (system.full_mass @ acceleration.T).T
@@ -134,6 +137,16 @@ def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dyna
     return balance
 
 
+def _joints(system: System) -> tuple[sps.csr_matrix, np.ndarray]:
+    """C (every joint equation's row over the full coordinates) and C C^T, once per System."""
+    rows = system.constraint_rows
+    r_idx = [r for r, row in enumerate(rows) for _ in row.coefficients]
+    c_idx = [k for row in rows for k in row.coefficients]
+    vals = [v for row in rows for v in row.coefficients.values()]
+    C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
+    return C, (C @ C.T).toarray()
+
+
 def ground_reactions(
     system: System,
     time: np.ndarray,
@@ -152,11 +165,9 @@ def ground_reactions(
     grounded = [j for j, joint in enumerate(system.model.joints) if joint.grounded]
     if not grounded or len(q) == 0:
         return {}
-    r_idx = [r for r, row in enumerate(rows) for _ in row.coefficients]
-    c_idx = [k for row in rows for k in row.coefficients]
-    vals = [v for row in rows for v in row.coefficients.values()]
-    C = sps.csr_matrix((vals, (r_idx, c_idx)), shape=(len(rows), system.n_full))
-    normal = (C @ C.T).toarray()
+    C, normal = system.derived(
+        "reactions.joint_matrix", system.model_state(), lambda: _joints(system)
+    )
     forces = balance(system, time, q, dynamic, static_factor, qd)
     frame_times = np.asarray(time, float) if dynamic else np.zeros(len(q))  # statics: t = 0
     if system.rotating:  # the joint rows hold in the drives' frames: qt = T^T q

@@ -11,6 +11,7 @@ clamp has T = I and runs exactly as before. Element loops are vectorized kernel 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 from dataclasses import dataclass, field
 
@@ -19,6 +20,7 @@ import scipy.sparse as sps
 
 from .. import kernels
 from .constraints import constraint_rows, eliminate
+from .derived import Derived, model_state
 from .element_inputs import group_inputs, kernel_inputs, module_extra_inputs
 from .errors import ModelError
 from .frames import RotatedNodes
@@ -81,6 +83,8 @@ class System:
     def __init__(self, model: Model, backend: str = "auto") -> None:
         model.validate()
         self.model = model
+        #: what runs derive from this System alone, kept (core/derived.py)
+        self.derived = Derived()
         self.common = kernels.load_common(backend)
         self._layout_coordinates()
         self._load_groups(backend)
@@ -92,6 +96,10 @@ class System:
             self.machines = Machines(self, backend)
         self._build_layout()
         self._prepare_loads()
+
+    def model_state(self) -> tuple:
+        """The key of what runs derive from this System (derived.model_state)."""
+        return model_state(self.model)
 
     # ------------------------------------------------------------------ coordinates
     def _layout_coordinates(self) -> None:
@@ -144,10 +152,19 @@ class System:
         self.backend = self.common.backend
 
     def locate(self, point: Point) -> Location:
-        """Element and Y of a beam point (an interior node is Y = 0 of the element after it)."""
+        """Element and Y of a beam point (an interior node is Y = 0 of the element after it);
+        found once per point (every run's probes and reactions ask again)."""
+        found = self.derived("locations", self.model_state(), dict)
+        try:
+            return found[point]
+        except (KeyError, TypeError):  # new, or a point that does not hash
+            pass
         self.model.check_point(point, "point")
         elements, positions = self.locate_arc(point.beam, np.array([point.arc_length]))
-        return Location(int(elements[0]), float(positions[0]))
+        location = Location(int(elements[0]), float(positions[0]))
+        with contextlib.suppress(TypeError):  # a point that does not hash: not kept
+            found[point] = location
+        return location
 
     def locate_arc(self, beam_name: str, arc_length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Elements and Y of many arc lengths (m) along one beam, vectorized; see locate."""

@@ -22,7 +22,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...core.element_inputs import extra_input_names
 from ...core.initial_state import InitialState
 from ...core.linalg import DENSE_LIMIT
 from ...core.probes import Probe
@@ -47,15 +46,15 @@ from ..dynamics.stepper import (
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
-from .frames import frame_data
-from .library import STEPPER_ABI_VERSION, Library, Plan, StepperUnavailable, plan
-from .machines import Packer
+from .library import STEPPER_ABI_VERSION, CArrays, Library, Plan, StepperUnavailable, plan
+from .model_arrays import packed_model
 
 __all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
 
 CHUNK_SECONDS = 0.05  # wall time per C call: progress reports and Ctrl-C stay responsive
 PROGRESS_SECONDS = 0.2  # at most one progress report per this much wall time, as in dynamics
 MAX_CHUNK_STEPS = 100_000
+OUTPUTS = ("_t", "_q", "_v", "_work", "_dissipated")  # the stored rows, in run()'s order
 STAT_FIELDS = (
     "steps",
     "rejected_steps",
@@ -67,15 +66,6 @@ STAT_FIELDS = (
     "jacobian_evaluations",
     "force_evaluations",
 )
-
-
-def extra_rows(system: System) -> np.ndarray:
-    """The C engine's extra array of the one element group: a row per element of every extra
-    input of its force kernel, in signature order (stepper_model.h)."""
-    group = system.groups[0]
-    names = extra_input_names(group.module.elastic_force)
-    columns = [group.inputs[name].reshape(system.n_elements, -1) for name in names]
-    return np.ascontiguousarray(np.hstack([np.zeros((system.n_elements, 0)), *columns]))
 
 
 class CStepper:
@@ -94,57 +84,16 @@ class CStepper:
         start: InitialState | None = None,
     ) -> None:
         self.system, self.plan = system, plan
-        library = plan.library
-        packer = Packer(system, library.layout)
-        point_loads = packer.point_loads()
-        machine_config, kernels, machine_data = packer.machines()
-        full_vectors = [system.gravity_force, *(v for v, _ in point_loads)]
-        frames = np.zeros(1)
-        if system.rotating:  # the driven clamps' rotated nodes, their profiles after the rest
-            frames, reduced = frame_data(
-                system, plan.full_map, full_vectors, packer.profile, library.layout["frame"]
-            )
-        profiles = packer.profiles()
-        extra = extra_rows(system)
-        config = {
-            "elements": system.n_elements,
-            "kl": plan.bandwidth,
-            "ku": plan.bandwidth,
-            "loads": len(point_loads),
-            "extras": extra.shape[1],
-            "profile_values": len(profiles),
-            **machine_config,
-            "frames": len(system.frames.profiles) if system.rotating else 0,
-        }
-        gravity = (
-            system.reduce(system.gravity_force)
-            if system.model.gravity != (0.0, 0.0)
-            else np.zeros(system.n)
+        model = packed_model(system, plan)
+        self.start(
+            ancf_problem(system, start),
+            options,
+            plan.library,
+            model.config,
+            model.arrays,
+            model.params,
+            model.trailing,
         )
-        applied = np.vstack([gravity, *(system.reduce(v) for v, _ in point_loads)])
-        if system.rotating:  # the reduced vectors without the rotated pairs (frame_data)
-            if system.model.gravity == (0.0, 0.0):
-                reduced[0] = np.zeros(system.n)
-            applied = np.vstack(reduced)
-        arrays = {
-            "map": np.ascontiguousarray(plan.full_map[system.element_dofs], dtype=np.int64),
-            "offset": np.ascontiguousarray(plan.offset[system.element_dofs], dtype=float),
-            "length": system.length,
-            "youngs_modulus": system.youngs_modulus,
-            "area": system.area,
-            "second_moment": system.second_moment,
-            "extra": extra,
-            "mass": np.ascontiguousarray(system.element_mass, dtype=float),
-            "applied": np.ascontiguousarray(applied, dtype=float),
-            "profiles": profiles,
-        }
-        after = {"kernels": kernels, "machine_data": machine_data, "frames": frames}
-        params = {
-            "mass_damping": system.model.mass_damping,
-            "gravity_x": system.model.gravity[0],
-            "gravity_y": system.model.gravity[1],
-        }
-        self.start(ancf_problem(system, start), options, library, config, arrays, params, after)
 
     def start(
         self,
@@ -152,15 +101,16 @@ class CStepper:
         options: DynamicOptions,
         library: Library,
         model_config: dict[str, int],
-        model_arrays: dict[str, np.ndarray],
+        model_arrays: CArrays | dict[str, np.ndarray],
         model_params: dict[str, float] | None = None,
-        trailing_arrays: dict[str, np.ndarray] | None = None,
+        trailing_arrays: CArrays | dict[str, np.ndarray] | None = None,
     ) -> None:
         """Create the C stepper of a problem: the config and params of the integrator, the
         step-size rules and the monitor, RK4's stability guard (its start runs in C), then
         create(config, params, *model_arrays, q0, v0, mode, error_scale, *trailing_arrays);
         the model's own params (model_params) are set over the integrator's."""
         self.problem, self.options, self.library = problem, options, library
+        self._guard: StabilityGuard | None = None
         stepper = stepper_class(options.integrator)
         self.fixed = control.is_fixed(options.adaptive, False, stepper.estimates_error)
         q0, v0 = problem.initial_state()
@@ -207,7 +157,6 @@ class CStepper:
         elif options.integrator == "energy-conserving":
             params["error_coefficient"] = abs(0.25 - 1.0 / 6.0)
         mode, refresh, refresh_iterations, start_iterations = np.zeros(problem.n), 0, 0, 0
-        self.guard = StabilityGuard.start(problem.n)
         if options.integrator == "rk4":
             # The C stepper starts as the Python RK4 stepper does: START_ITERATIONS power
             # iterations from the guard's seeded vector at the initial state, before the first
@@ -245,19 +194,21 @@ class CStepper:
             **model_config,
         }
         params.update(model_params or {})
-        arrays = {
-            "config": np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
-            "params": np.array([params[k] for k in library.layout["params"]], dtype=float),
-            **model_arrays,
-            "q0": np.ascontiguousarray(q0, dtype=float),
-            "v0": np.ascontiguousarray(v0, dtype=float),
-            "mode": np.ascontiguousarray(mode, dtype=float),
-            "error_scale": np.ascontiguousarray(problem.error_scale, dtype=float),
-            **(trailing_arrays or {}),
-        }
-        arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
+        head = (
+            np.array([config[k] for k in library.layout["config"]], dtype=np.int64),
+            np.array([params[k] for k in library.layout["params"]], dtype=float),
+        )
+        state = tuple(np.ascontiguousarray(a, dtype=float) for a in (q0, v0, mode))
+        scale = np.ascontiguousarray(problem.error_scale, dtype=float)
+        model, trailing = CArrays.of(model_arrays), CArrays.of(trailing_arrays)
         handle = ctypes.c_void_p()
-        code = library.create(*(a.ctypes.data for a in arrays.values()), ctypes.byref(handle))
+        code = library.create(
+            *(a.ctypes.data for a in head),
+            *model.addresses,
+            *(a.ctypes.data for a in (*state, scale)),
+            *trailing.addresses,
+            ctypes.byref(handle),
+        )
         if code == 1:
             raise MemoryError("the C stepper could not allocate its workspace")
         if code == 2:
@@ -268,12 +219,20 @@ class CStepper:
         self._finalizer = weakref.finalize(self, library.destroy, handle)
         self.stats = np.zeros(len(library.layout["stats"]))
         self.filled = np.zeros(1, dtype=np.int64)
+        self._stats_address, self._filled_address = self.stats.ctypes.data, self.filled.ctypes.data
         self._t = np.empty(0)
         self._work = np.empty(0)
         self._dissipated = np.empty(0)
         self._q = np.empty((0, problem.n))
         self._v = np.empty((0, problem.n))
         self.calls = 0
+
+    @property
+    def guard(self) -> StabilityGuard:
+        """RK4's stability guard (made on first use: only RK4 asks for it)."""
+        if self._guard is None:
+            self._guard = StabilityGuard.start(self.problem.n)
+        return self._guard
 
     def stat(self, name: str) -> float:
         return float(self.stats[self.library.index("stats", name)])
@@ -292,11 +251,12 @@ class CStepper:
         if len(self._t) - filled >= rows:
             return
         capacity = max(2 * len(self._t), filled + rows, 16)
-        for name in ("_t", "_work", "_dissipated", "_q", "_v"):
+        for name in OUTPUTS:
             old = getattr(self, name)
             new = np.empty((capacity, *old.shape[1:]))
             new[:filled] = old[:filled]
             setattr(self, name, new)
+        self._outputs = tuple(getattr(self, name).ctypes.data for name in OUTPUTS)
 
     def advance(self, max_steps: int, t_stop: float = math.inf) -> str:
         """Run up to max_steps steps (or to t_stop); returns the status name."""
@@ -307,13 +267,9 @@ class CStepper:
             t_stop,
             max_steps,
             capacity - int(self.filled[0]),
-            self.filled.ctypes.data,
-            self._t.ctypes.data,
-            self._q.ctypes.data,
-            self._v.ctypes.data,
-            self._work.ctypes.data,
-            self._dissipated.ctypes.data,
-            self.stats.ctypes.data,
+            self._filled_address,
+            *self._outputs,
+            self._stats_address,
         )
         self.calls += 1
         return self.library.layout["status"][status]
@@ -452,13 +408,16 @@ def run_dynamic_c(
     probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
     start: InitialState | None = None,
+    chosen: Plan | None = None,
 ) -> Result:
-    """run_dynamic on the C engine (from the reference, or from `start`); raises ValueError if
-    the system does not qualify."""
+    """run_dynamic on the C engine (from the reference, or from `start`; chosen: the plan of
+    the system, when the caller has it already); raises ValueError if the system does not
+    qualify."""
     start_wall = clock.perf_counter()
-    chosen, reason = plan(system, options)
     if chosen is None:
-        raise ValueError(f"engine 'c' cannot run this model: {reason}")
+        chosen, reason = plan(system, options)
+        if chosen is None:
+            raise ValueError(f"engine 'c' cannot run this model: {reason}")
     stepper = CStepper(system, options, chosen, start)
     trajectory, stats = run_chunks(stepper, options, progress, start_wall)
     return trajectory_result(

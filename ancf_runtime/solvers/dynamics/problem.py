@@ -114,15 +114,23 @@ class AncfProblem:
         self.start_time = start.time if start is not None else 0.0
         self.n = system.n
         self.layout = system.layout
-        length = max(beam.length for beam in system.model.beams)
-        full_scale = np.where(np.arange(system.n_full) % 4 < 2, length, 1.0)
-        self.error_scale = full_scale[system.independent]  # positions / L, slopes / 1
+        self.error_scale = system.derived("error_scale", system.model_state(), self._error_scale)
         self.balanced = not system.rotating  # a driven clamp does unaccounted work
         self._mass_lu: Factorization | None = None
         self._has_applied = bool(system.model.loads)
         self._element_energy0: np.ndarray | None = None
         self._checked: tuple[np.ndarray, float, np.ndarray] | None = None
         self._gravity: tuple[np.ndarray, float] | None = None
+
+    def _error_scale(self) -> np.ndarray:
+        """Per reduced coordinate, what its local error is measured against: positions / L
+        (the longest beam), slopes / 1."""
+        system = self.system
+        length = max(beam.length for beam in system.model.beams)
+        full_scale = np.where(np.arange(system.n_full) % 4 < 2, length, 1.0)
+        scale = full_scale[system.independent]
+        scale.setflags(write=False)  # shared by every problem of the System (derived)
+        return scale
 
     # ------------------------------------------------------------------ states
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -146,14 +154,23 @@ class AncfProblem:
     def energy_floor(self) -> float:
         """The energy below which growth means nothing here (J): ENERGY_FLOOR of the model's
         characteristic energy m |g| L + sum |F| L + sum |M| + T(0), so that the monitor never
-        mistakes the first steps from rest (energies near zero) for a blow-up."""
+        mistakes the first steps from rest (energies near zero) for a blow-up. From the
+        System's own initial state it is found once per System (System.derived)."""
+        if self.start is None:
+            system = self.system
+            return system.derived("energy_floor", system.model_state(), self._energy_floor)
+        return self._energy_floor()
+
+    def _energy_floor(self) -> float:
         system = self.system
         length = max(beam.length for beam in system.model.beams)
         mass = float(np.sum(system.density * system.area * system.length))
         loads = sum(load_energy_scale(ld, system.model, length) for ld in system.model.loads)
         q0, v0 = self.initial_state()
-        _, v_full = self.full(q0, v0, self.start_time)
-        kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
+        kinetic = 0.0  # at rest (the product would give 0.0 or -0.0: the same floor below)
+        if system.rotating or v0.any():
+            v_full = system.expand_rate(v0, self.start_time, q0)
+            kinetic = 0.5 * float(v_full @ (system.full_mass @ v_full))
         gravity = mass * float(np.hypot(*system.model.gravity)) * length
         return ENERGY_FLOOR * (gravity + loads + kinetic) + 1e-300
 
