@@ -49,3 +49,20 @@ def test_work_precision_runs_rk4_at_the_largest_step_a_user_would_take() -> None
     assert rk4_steps(STEPS, 3.89e-3) == [3.11e-3, *STEPS[1:]]
     assert rk4_steps(STEPS, 1.25e-3) == list(STEPS[2:])  # 0.8 x 1.25 ms = 1 ms, swept
     assert rk4_steps(STEPS, 2.67e-5) == [2.13e-5, 1.25e-4 / 8]
+
+
+def test_a_front_bounds_our_time_beyond_its_runs_and_never_exudyns() -> None:
+    """RK4's cheapest run (its largest stable step) may already be more accurate than the error
+    compared at: that run's time bounds the time to reach the error (flagged an upper bound).
+    Exudyn's time is never taken beyond its measured runs."""
+    import numpy as np
+
+    from benchmarks.precision.tables import Front
+
+    front = Front(np.array([2e-8, 1.9e-4, 6.8e-4]), np.array([0.05, 0.0024, 0.0018]), 6.8e-4)
+    assert front.time_at(1e-3, bound_beyond=True) == (0.0018, True)
+    time, flat = front.time_at(1e-3)
+    assert np.isnan(time) and not flat
+    time, flat = front.time_at(6.8e-4)  # a measured point
+    assert time == pytest.approx(0.0018) and not flat
+    assert np.isnan(front.time_at(1e-9, bound_beyond=True)[0])  # below the front: no bound

@@ -214,9 +214,12 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["", "## Targets of issue 12: our time / Exudyn's at equal tip error", ""]
     lines += [
         "Both times interpolated (log-log) along the work-precision fronts of our curve and of "
-        "Exudyn's generalized-alpha; * = an upper bound (see below). 'our best curve': the fastest "
-        "of our curves at that error; 'defaults': generalized-alpha with error control and auto "
-        "Newton, the defaults' scheme.",
+        "Exudyn's generalized-alpha; * = an upper bound (see below; for our curves also where "
+        "every run of the curve is more accurate than the error, as RK4 at its largest stable "
+        "step: its cheapest run's time). Exudyn's time is never taken beyond its measured runs, "
+        "and only its generalized-alpha is measured (not its explicit integrators). 'our best "
+        "curve': the fastest of our curves at that error; 'defaults': generalized-alpha with "
+        "error control and auto Newton, the defaults' scheme.",
         "",
         *targets(points, keys),
     ]

@@ -90,15 +90,19 @@ class Front:
                 fy.append(y)
         return cls(np.array(fx), np.array(fy), pairs[-1][0] if pairs else math.nan)
 
-    def time_at(self, error: float) -> tuple[float, bool]:
+    def time_at(self, error: float, bound_beyond: bool = False) -> tuple[float, bool]:
         """(wall at `error`, flat): log-log interpolation along the front; between the front's
         largest error and the largest measured error, the wall of the front's last run (that run
-        is at least as accurate, so the time is an upper bound: flat = True); nan outside."""
+        is at least as accurate, so the time is an upper bound: flat = True); nan outside, or
+        with bound_beyond (our curves) the same upper bound above every measured error too: a
+        curve whose cheapest run is more accurate than `error` (RK4 at its largest stable step)
+        reaches `error` in at most that run's time."""
         ex, ey = self.errors, self.walls
         if len(ex) == 0 or not math.isfinite(error) or error < ex[0]:
             return math.nan, False
         if error > ex[-1]:
-            return (float(ey[-1]), True) if error <= self.largest else (math.nan, False)
+            within = error <= self.largest or bound_beyond
+            return (float(ey[-1]), True) if within else (math.nan, False)
         if len(ex) == 1:
             return float(ey[0]), False
         return float(np.exp(np.interp(np.log(error), np.log(ex), np.log(ey)))), False
@@ -178,7 +182,7 @@ def curve_ratios(
         f = Front.of(ps)
         out[name] = {}
         for e in ERRORS:
-            t, flat = f.time_at(e)
+            t, flat = f.time_at(e, bound_beyond=True)  # never beyond Exudyn's measured range
             t_exu, flat_exu = exu_at[e]
             r = t / t_exu if math.isfinite(t) and math.isfinite(t_exu) else math.nan
             out[name][e] = (t, r, flat or flat_exu)
