@@ -130,13 +130,17 @@ static void scatter(const Stepper *s, const int64_t *rows, const double *values,
     if (!matrix) {
         return;
     }
+    int64_t column[N_DOF]; /* band_slot(i, rows[c]) = i + column[c] */
+    for (int64_t c = 0; c < N_DOF; ++c) {
+        column[c] = rows[c] >= 0 ? band_slot(&s->band, 0, rows[c]) : -1;
+    }
     for (int64_t d = 0; d < N_DOF; ++d) {
         if (rows[d] < 0) {
             continue;
         }
         for (int64_t c = 0; c < N_DOF; ++c) {
-            if (rows[c] >= 0) {
-                matrix[band_slot(&s->band, rows[d], rows[c])] += scale * block[d * N_DOF + c];
+            if (column[c] >= 0) {
+                matrix[rows[d] + column[c]] += scale * block[d * N_DOF + c];
             }
         }
     }
