@@ -288,9 +288,9 @@ beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
         time.sleep(0.05)
     with contextlib.suppress(ProcessLookupError):  # (the sweep ended already: the asserts say)
         os.killpg(process.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole process group
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == cli.EXIT_FAILED, err
-    assert "sweep interrupted" in err and "Traceback" not in err
+    printed, err = process.communicate(timeout=120)
+    assert process.returncode == cli.EXIT_FAILED, (printed, err)
+    assert "sweep interrupted" in err and "Traceback" not in err, (printed, err)
     _, rows = read_table(out)
     records = [json.loads(p.read_text()) for p in (out / "records").glob("*.json")]
     assert records and all(r["status"] == "ok" for r in records)  # none interrupted -> failed
