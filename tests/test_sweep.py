@@ -260,6 +260,44 @@ def test_a_new_collector_is_read_from_the_result_folders(local, tmp_path) -> Non
             assert float(row["energy:kinetic:final"]) == arrays["energy_kinetic"][-1]
 
 
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the workers in /proc")
+def test_a_ctrl_c_that_reaches_only_the_workers_still_interrupts_the_sweep(tmp_path) -> None:
+    """A Ctrl-C sent to the worker processes alone (the sweep's own process ignores it or never
+    gets it): the workers record nothing more, and the sweep says it was interrupted and marks
+    the rest pending instead of ending quietly with pending cases."""
+    body = """
+collect = ["max_tip_deflection"]
+[set]
+"beams[0].elements" = 32
+[parameters]
+beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
+"""
+    path, out = write_sweep(tmp_path, body), tmp_path / "out"
+    command = [sys.executable, "-m", "ancf_runtime.app.cli", "sweep", str(path), "--out", str(out)]
+    process = subprocess.Popen(
+        [*command, "--workers", "2"],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while process.poll() is None and time.monotonic() < deadline:
+        if len(list((out / "records").glob("*.json"))) >= 2:  # both workers are up
+            break
+        time.sleep(0.05)
+    children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
+    workers = [int(pid) for pid in children.read_text().split()] if children.exists() else []
+    for pid in workers:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGINT)
+    printed, err = process.communicate(timeout=120)
+    if not workers or "pending" not in printed:
+        pytest.skip("the sweep finished before its workers were interrupted")
+    assert process.returncode == cli.EXIT_FAILED, (printed, err)
+    assert "sweep interrupted" in err and "Traceback" not in err, (printed, err)
+
+
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="needs process groups")
 def test_ctrl_c_keeps_every_finished_case(tmp_path) -> None:
     """Ctrl-C in a terminal reaches the sweep and its workers: finished cases stay, the
@@ -283,7 +321,9 @@ beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
     )
     deadline = time.monotonic() + 120
     while process.poll() is None and time.monotonic() < deadline:
-        if list((out / "records").glob("*.json")):  # a first case finished
+        # two cases finished: both workers are up (a Ctrl-C while a spawned worker still
+        # imports kills it, the pool breaks, and its cases rerun alone: not this test's case)
+        if len(list((out / "records").glob("*.json"))) >= 2:
             break
         time.sleep(0.05)
     with contextlib.suppress(ProcessLookupError):  # (the sweep ended already: the asserts say)

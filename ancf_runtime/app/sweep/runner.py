@@ -255,7 +255,9 @@ def run_sweep(
                 outcome = future.result()
             except Exception:  # a lost Dask worker: the case stays pending, a rerun runs it
                 continue
-            if not outcome.interrupted:
+            if outcome.interrupted:  # a worker saw Ctrl-C (this process may not: SIG_IGN)
+                interrupted = True
+            else:
                 records[case.digest] = _keep(out, case, outcome)
             update()
     except KeyboardInterrupt:
