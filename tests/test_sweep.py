@@ -260,19 +260,20 @@ def test_a_new_collector_is_read_from_the_result_folders(local, tmp_path) -> Non
             assert float(row["energy:kinetic:final"]) == arrays["energy_kinetic"][-1]
 
 
-@pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the workers in /proc")
-def test_a_ctrl_c_that_reaches_only_the_workers_still_interrupts_the_sweep(tmp_path) -> None:
-    """A Ctrl-C sent to the worker processes alone (the sweep's own process ignores it or never
-    gets it): the workers record nothing more, and the sweep says it was interrupted and marks
-    the rest pending instead of ending quietly with pending cases."""
-    body = """
+INTERRUPTED_SWEEP = """
 collect = ["max_tip_deflection"]
 [set]
 "beams[0].elements" = 32
 [parameters]
 beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
 """
-    path, out = write_sweep(tmp_path, body), tmp_path / "out"
+
+
+def _sweep_with_two_cases_done(tmp_path, new_session: bool) -> tuple[subprocess.Popen, Path]:
+    """An 8-case sweep on 2 workers, returned once two cases finished: both workers are up (a
+    Ctrl-C while a spawned worker still imports kills it, the pool breaks, and its cases rerun
+    alone: not what these tests are about)."""
+    path, out = write_sweep(tmp_path, INTERRUPTED_SWEEP), tmp_path / "out"
     command = [sys.executable, "-m", "ancf_runtime.app.cli", "sweep", str(path), "--out", str(out)]
     process = subprocess.Popen(
         [*command, "--workers", "2"],
@@ -280,12 +281,22 @@ beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=new_session,
     )
     deadline = time.monotonic() + 120
     while process.poll() is None and time.monotonic() < deadline:
-        if len(list((out / "records").glob("*.json"))) >= 2:  # both workers are up
+        if len(list((out / "records").glob("*.json"))) >= 2:
             break
         time.sleep(0.05)
+    return process, out
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the workers in /proc")
+def test_a_ctrl_c_that_reaches_only_the_workers_still_interrupts_the_sweep(tmp_path) -> None:
+    """A Ctrl-C sent to the worker processes alone (the sweep's own process ignores it or never
+    gets it): the workers record nothing more, and the sweep says it was interrupted and marks
+    the rest pending instead of ending quietly with pending cases."""
+    process, _ = _sweep_with_two_cases_done(tmp_path, new_session=False)
     children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
     workers = [int(pid) for pid in children.read_text().split()] if children.exists() else []
     for pid in workers:
@@ -302,30 +313,7 @@ beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
 def test_ctrl_c_keeps_every_finished_case(tmp_path) -> None:
     """Ctrl-C in a terminal reaches the sweep and its workers: finished cases stay, the
     running ones are not recorded as failed, the table marks the rest pending."""
-    body = """
-collect = ["max_tip_deflection"]
-[set]
-"beams[0].elements" = 32
-[parameters]
-beams.arm.youngs_modulus = { geomspace = [1e9, 1e11, 8] }
-"""
-    path, out = write_sweep(tmp_path, body), tmp_path / "out"
-    command = [sys.executable, "-m", "ancf_runtime.app.cli", "sweep", str(path), "--out", str(out)]
-    process = subprocess.Popen(
-        [*command, "--workers", "2"],
-        cwd=REPO,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    deadline = time.monotonic() + 120
-    while process.poll() is None and time.monotonic() < deadline:
-        # two cases finished: both workers are up (a Ctrl-C while a spawned worker still
-        # imports kills it, the pool breaks, and its cases rerun alone: not this test's case)
-        if len(list((out / "records").glob("*.json"))) >= 2:
-            break
-        time.sleep(0.05)
+    process, out = _sweep_with_two_cases_done(tmp_path, new_session=True)
     with contextlib.suppress(ProcessLookupError):  # (the sweep ended already: the asserts say)
         os.killpg(process.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole process group
     printed, err = process.communicate(timeout=120)
