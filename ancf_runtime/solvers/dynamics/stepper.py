@@ -17,7 +17,7 @@ from ...core.linalg import Factorization, SingularMatrix
 from ...core.results import SolverStats
 from ..failures import newton_failure
 from ..settings import DynamicOptions
-from .problem import DynamicProblem
+from .problem import DynamicProblem, error_norm
 
 #: A kept factorization is kept while each increment is at most this fraction of the one
 #: before (a linear contraction at least this fast); slower, the next iteration refactors.
@@ -165,10 +165,12 @@ class Newton:
     (auto: REFRESH_COST), the next iteration refactors.
 
     With error control (error_target > 0, for the steppers whose scheme allows it) a fresh
-    iteration also ends a solve when its increment, per coordinate against the problem's
-    error_scale, is below error_target = NEWTON_ERROR_FRACTION x error_tolerance: a fresh
-    Jacobian converges quadratically, so the error left is far below that, and the iterations
-    that would polish q1 below the step's own truncation error are saved. A kept
+    iteration also ends a solve when its error left, per coordinate against the problem's
+    error_scale, is below error_target = NEWTON_ERROR_FRACTION x error_tolerance, shrunk by
+    (h / time_step)^2 below the largest step (:meth:`_within_error_target`): its increment
+    after a first fresh iteration (a fresh Jacobian converges quadratically, so the error left
+    is far below it), rate / (1 - rate) times it after a fresh one. The iterations that would
+    polish q1 below the step's own truncation error are saved. A kept
     factorization keeps its own test: it converges only linearly, and the error it would leave
     at the same target sits in the stiff axial modes (measured: the 4-element pendulum's tip
     error 8e-2 m instead of 1.5e-3 m at error_tolerance 1e-3).
@@ -197,12 +199,6 @@ class Newton:
         """The kept factorization's step, up to round-off (the engines split sample intervals
         each in its own round-off)."""
         return self._lu_h is not None and abs(self._lu_h - h) <= SAME_STEP * h
-
-    def converged(self, increment: np.ndarray, state: np.ndarray) -> bool:
-        """Increment small relative to the state (never a test on the raw residual)."""
-        return float(np.max(np.abs(increment))) <= self.tolerance * max(
-            1.0, float(np.max(np.abs(state)))
-        )
 
     def solve(
         self,
@@ -310,7 +306,7 @@ class Newton:
         if previous_fresh is not None:
             rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
             left = rate / (1.0 - rate) if rate < 1.0 else math.inf
-        weighted = float(np.max(np.abs(increment) / self.problem.error_scale))
+        weighted = error_norm(increment, self.problem.error_scale, 1.0)
         ratio = h / self.options.time_step
         return left * weighted <= self.error_target * (ratio * ratio)
 
