@@ -27,6 +27,7 @@ class SolverStats:
     rejected_newton: int = 0  # Newton failed (or an explicit step was refused)
     rejected_error: int = 0  # the local error estimate was above the tolerance
     rejected_monitor: int = 0  # the divergence monitor refused the state (error control)
+    takeovers: int = 0  # windows where the energy-conserving scheme took over (takeover.py)
     newton_iterations: int = 0
     factorizations: int = 0
     jacobian_evaluations: int = 0

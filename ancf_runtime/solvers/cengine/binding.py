@@ -24,11 +24,9 @@ import numpy as np
 
 from ...core.initial_state import InitialState
 from ...core.linalg import DENSE_LIMIT
-from ...core.probes import Probe
-from ...core.results import Result, SolverStats
+from ...core.results import SolverStats
 from ...core.system import System
 from ..dynamics import control, monitor
-from ..dynamics.ancf import trajectory_result
 from ..dynamics.driver import Trajectory
 from ..dynamics.implicit import generalized_alpha_parameters
 from ..dynamics.machines import ancf_problem
@@ -46,10 +44,10 @@ from ..dynamics.stepper import (
 from ..failures import AT_SMALLEST_STEP, failure_message, newton_failure
 from ..settings import DynamicOptions
 from ..stability import DIVERGENCE, RK4_STABILITY, StabilityGuard
-from .library import STEPPER_ABI_VERSION, CArrays, Library, Plan, StepperUnavailable, plan
+from .library import STEPPER_ABI_VERSION, CArrays, Library, Plan, StepperUnavailable
 from .model_arrays import packed_model
 
-__all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_dynamic_c"]
+__all__ = ["STEPPER_ABI_VERSION", "CStepper", "run_chunks", "run_segment_c"]
 
 CHUNK_SECONDS = 0.05  # wall time per C call: progress reports and Ctrl-C stay responsive
 PROGRESS_SECONDS = 0.2  # at most one progress report per this much wall time, as in dynamics
@@ -361,7 +359,7 @@ def run_chunks(
     """Run a created C stepper to the end, chunk by chunk (progress, Ctrl-C, max_wall_time);
     the stored samples with the run's status and message, and the statistics."""
     start_wall = clock.perf_counter() if start_wall is None else start_wall
-    status, message = "ok", ""
+    status, message, stalled_on = "ok", "", ""
     max_steps, last_report = 1, start_wall
     try:
         while not stepper.finished:
@@ -369,6 +367,8 @@ def run_chunks(
             outcome = stepper.advance(max_steps)
             if outcome != "ok":
                 status, message = "failed", stepper.failure_message()
+                if not stepper.stat("fail_final"):
+                    stalled_on = stepper.library.layout["reasons"][int(stepper.stat("reason"))]
                 break
             if clock.perf_counter() - start_wall > options.max_wall_time:
                 status = "failed"
@@ -398,28 +398,21 @@ def run_chunks(
             "results so far are kept",
         )
     trajectory = stepper.trajectory()
-    trajectory.status, trajectory.message = status, message
+    trajectory.status, trajectory.message, trajectory.stalled_on = status, message, stalled_on
     return trajectory, stepper.solver_stats(clock.perf_counter() - start_wall)
 
 
-def run_dynamic_c(
+def run_segment_c(
     system: System,
     options: DynamicOptions,
-    probes: tuple[Probe, ...] = (),
+    chosen: Plan,
     progress: Callable[[float, float, int], None] | None = None,
     start: InitialState | None = None,
-    chosen: Plan | None = None,
-) -> Result:
-    """run_dynamic on the C engine (from the reference, or from `start`; chosen: the plan of
-    the system, when the caller has it already); raises ValueError if the system does not
-    qualify."""
-    start_wall = clock.perf_counter()
-    if chosen is None:
-        chosen, reason = plan(system, options)
-        if chosen is None:
-            raise ValueError(f"engine 'c' cannot run this model: {reason}")
+    start_wall: float | None = None,
+) -> tuple[Trajectory, SolverStats, int]:
+    """One run of the C engine (from the reference, or from `start`): the stored samples, the
+    statistics (wall time from start_wall, default now) and the number of C calls."""
+    start_wall = clock.perf_counter() if start_wall is None else start_wall
     stepper = CStepper(system, options, chosen, start)
     trajectory, stats = run_chunks(stepper, options, progress, start_wall)
-    return trajectory_result(
-        system, options, trajectory, stats, probes, {"engine": "c", "engine_calls": stepper.calls}
-    )
+    return trajectory, stats, stepper.calls

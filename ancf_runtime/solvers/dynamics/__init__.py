@@ -6,6 +6,7 @@ and integrator qualify, else in the Python loop; ``options.engine`` forces eithe
 
 from __future__ import annotations
 
+import time as clock
 from collections.abc import Callable
 
 from ...core.initial_state import InitialState
@@ -13,8 +14,9 @@ from ...core.probes import Probe, checked_probes
 from ...core.results import Result, warn_if_failed
 from ...core.system import System
 from ..settings import DynamicOptions
-from .ancf import run_python
+from .ancf import run_segment_python, trajectory_result
 from .budget import check_budget, system_budget
+from .takeover import Segment, through_folds
 
 __all__ = ["DynamicOptions", "run_dynamic"]
 
@@ -44,14 +46,40 @@ def _integrate(
     progress: Callable[[float, float, int], None] | None,
     start: InitialState | None,
 ) -> Result:
-    engine_extra = {"engine": "python"}
-    if options.engine != "python":
-        from .. import cengine
+    run, extra = _segments(system, progress)
+    trajectory, stats = run(options, start)
+    trajectory, stats, windows = through_folds(system, options, trajectory, stats, run)
+    if windows:
+        extra["takeovers"] = [list(window) for window in windows]
+    return trajectory_result(system, options, trajectory, stats, probes, extra)
 
-        chosen, fallback = cengine.plan(system, options)
-        if chosen is not None:
-            return cengine.run_dynamic_c(system, options, probes, progress, start, chosen)
-        if options.engine == "c":
-            raise ValueError(f"engine 'c' cannot run this model: {fallback}")
-        engine_extra["engine_fallback"] = fallback
-    return run_python(system, options, probes, progress, engine_extra, start)
+
+def _segments(
+    system: System, progress: Callable[[float, float, int], None] | None
+) -> tuple[Segment, dict]:
+    """A runner of one run of the system, in the C engine when the model and integrator
+    qualify (options.engine forces either), and the extra of the Result that it fills: the
+    engine of the first run, the C calls, why not C."""
+    extra: dict = {}
+
+    def run(options: DynamicOptions, start: InitialState | None):
+        started = clock.perf_counter()
+        fallback = ""
+        if options.engine != "python":
+            from .. import cengine
+
+            chosen, fallback = cengine.plan(system, options)
+            if chosen is not None:
+                trajectory, stats, calls = cengine.run_segment_c(
+                    system, options, chosen, progress, start, started
+                )
+                extra.setdefault("engine", "c")
+                extra["engine_calls"] = extra.get("engine_calls", 0) + calls
+                return trajectory, stats
+            if options.engine == "c":
+                raise ValueError(f"engine 'c' cannot run this model: {fallback}")
+        if not extra:
+            extra.update(engine="python", **({"engine_fallback": fallback} if fallback else {}))
+        return run_segment_python(system, options, progress, start)
+
+    return run, extra

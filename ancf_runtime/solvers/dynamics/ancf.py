@@ -64,17 +64,12 @@ def trajectory_result(
     )
 
 
-def run_python(
+def run_segment_python(
     system: System,
     options: DynamicOptions,
-    probes: tuple[Probe, ...] = (),
     progress: Callable[[float, float, int], None] | None = None,
-    engine_extra: dict | None = None,
     start: InitialState | None = None,
-) -> Result:
-    """Integrate an ANCF system in the Python loop (from `start`, or the reference)."""
+) -> tuple[Trajectory, SolverStats]:
+    """One run of an ANCF system in the Python loop (from `start`, or the reference)."""
     stats = SolverStats()
-    trajectory = integrate(ancf_problem(system, start), options, stats, progress)
-    return trajectory_result(
-        system, options, trajectory, stats, probes, engine_extra or {"engine": "python"}
-    )
+    return integrate(ancf_problem(system, start), options, stats, progress), stats

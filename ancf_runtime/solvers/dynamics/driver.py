@@ -43,6 +43,9 @@ class Trajectory:
     status: str = "ok"
     message: str = ""
     note: str = ""
+    #: a run that found no acceptable step down to the smallest one: the reason code of the
+    #: last rejection ("energy_gain": the monitor's bound on a step's energy gain), else ""
+    stalled_on: str = ""
 
     def store(
         self, t: float, q: np.ndarray, v: np.ndarray, work: float, dissipated: float = 0.0
@@ -108,10 +111,10 @@ def integrate(
                 )
                 break
             outcome = stepper.attempt(t, h_try)
-            rejected_reason = ""
+            rejected_reason = rejected_kind = ""
             if not outcome.converged:
                 stats.rejected_newton += 1
-                rejected_reason = outcome.reason
+                rejected_reason, rejected_kind = outcome.reason, "newton"
                 h = (
                     outcome.h_next
                     if outcome.h_next is not None
@@ -119,6 +122,7 @@ def integrate(
                 )
             elif outcome.error is not None and outcome.error > 1.0:
                 stats.rejected_error += 1
+                rejected_kind = "error_too_large"
                 rejected_reason = (
                     outcome.reason
                     or f"the local error estimate is {outcome.error:.3g} times the tolerance"
@@ -146,7 +150,7 @@ def integrate(
                         )
                         break
                     stats.rejected_monitor += 1
-                    rejected_reason = bad
+                    rejected_reason, rejected_kind = bad, monitor.refusal
                     h = h_try * control.CUT_ADAPTIVE
             if rejected_reason:
                 stats.rejected_steps += 1
@@ -158,6 +162,8 @@ def integrate(
                         else rejected_reason + AT_SMALLEST_STEP
                     )
                     out.status = "failed"
+                    if outcome.h_next != 0.0:
+                        out.stalled_on = rejected_kind
                     out.message = failure_message(options, t, stats.steps, h_try, reason, t)
                     break
                 continue

@@ -37,6 +37,9 @@ class DivergenceMonitor:
     ) -> None:
         self.problem = problem
         self.energy_gain = energy_gain
+        #: the kind of the last refusal: "energy_gain" (error control's bound on one step's
+        #: gain), "energy_growth", or "state" (the problem's own check)
+        self.refusal = ""
         self.watch_energy = bool(problem.balanced)
         self.energy0 = self.previous = 0.0
         self.scale = self._candidate_scale = 0.0
@@ -57,6 +60,7 @@ class DivergenceMonitor:
     def check(self, q: np.ndarray, v: np.ndarray, t: float, work: float) -> str:
         """ "" for an acceptable candidate, else why it is refused."""
         bad = self.problem.check(q, v, t)
+        self.refusal = "state"
         if bad or not self.watch_energy:
             return bad
         e = self.problem.energies(q, v, t)
@@ -67,8 +71,10 @@ class DivergenceMonitor:
             return NOT_FINITE
         step_growth, growth = total - self.previous, total - self.energy0
         if step_growth > STEP_GROWTH * scale or growth > TOTAL_GROWTH * scale:
+            self.refusal = "energy_growth"
             return energy_reason(growth, step_growth, scale)
         if step_growth > self.energy_gain * scale:
+            self.refusal = "energy_gain"
             return gain_reason(step_growth, scale, self.energy_gain)
         return ""
 
