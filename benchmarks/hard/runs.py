@@ -236,7 +236,11 @@ def row_of(
         stats.factorizations,
         str(result.extra.get("engine", "")),
         result.message,
-        {"time_step": options.time_step, "adaptive": options.adaptive},
+        {
+            "time_step": options.time_step,
+            "adaptive": options.adaptive,
+            "takeovers": stats.takeovers,
+        },
         curve,
     )
 

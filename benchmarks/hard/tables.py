@@ -49,6 +49,12 @@ def rejections(row: Row) -> str:
     return f"{row.rejected_newton} / {row.rejected_error} / {row.rejected_monitor}"
 
 
+def steps_cell(row: Row) -> str:
+    """The accepted steps, and the energy-conserving takeovers of the run if any."""
+    takeovers = row.extra.get("takeovers", 0)
+    return f"{row.steps} ({takeovers} takeovers)" if takeovers else str(row.steps)
+
+
 def percent(value: float) -> str:
     return "-" if not math.isfinite(value) else f"{100 * value:.2g}"
 
@@ -63,7 +69,7 @@ def run_cells(row: Row) -> list:
         row.drift,
         row.answer,
         row.wall,
-        row.steps,
+        steps_cell(row),
         rejections(row),
         percent(row.rejected_fraction),
     ]

@@ -43,7 +43,11 @@ SUITE_NOTE = (
     "E = T + U + U_g - W of the samples stored every 1 ms: growth = max (E - E0) / max T, "
     "abs(dE) = max abs(E - E0) / max T. Rejected steps by reason (Newton failed / local error "
     "above the tolerance / refused by the divergence monitor), rejected % of all attempts. Wall "
-    "times are the solver's (stats.wall_time) on a shared machine."
+    "times are the solver's (stats.wall_time) on a shared machine. 'k takeovers' beside the steps: "
+    "where generalized-alpha with error control found no step that did not gain energy (a beam "
+    "folding inside an element), the energy-conserving scheme took over from the last stored "
+    "sample for 50 ms, k times in the run (ancf_runtime/solvers/dynamics/takeover.py); its steps "
+    "and rejections are counted in the row."
 )
 EXUDYN_NOTE = (
     "Exudyn 1.13.6: ObjectANCFCable2D (engineering strain, Reissner curvature, full quadrature), "
