@@ -184,3 +184,19 @@ def test_only_a_generalized_alpha_run_that_gains_energy_at_every_step_is_taken_o
         FakeSystem(), options, first, stats_of(1), run
     )
     assert trajectory is first and windows == [] and stats.takeovers == 0
+
+
+def test_a_run_out_of_steps_after_a_takeover_fails_and_says_so() -> None:
+    # 150 attempts: 3 before the takeover, 51 in it; the 96 left cannot reach end_time
+    options = DynamicOptions(end_time=0.1, time_step=1e-3, max_steps=150)
+
+    def run(segment_options, start):
+        assert segment_options.integrator == "energy-conserving"  # no budget left for more
+        assert segment_options.max_steps == 150 - 3
+        return fake(start.time + 1e-3 * np.arange(51)), stats_of(50)
+
+    first = fake([0.0, 1e-3, 2e-3], "failed", stalled_on="energy_gain")
+    trajectory, _, _ = takeover.through_folds(FakeSystem(), options, first, stats_of(2), run)
+    assert trajectory.status == "failed"
+    assert "max_steps = 150" in trajectory.message and "t = 0.052 s" in trajectory.message
+    assert trajectory.times[-1] == pytest.approx(0.052)

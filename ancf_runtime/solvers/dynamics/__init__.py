@@ -6,7 +6,6 @@ and integrator qualify, else in the Python loop; ``options.engine`` forces eithe
 
 from __future__ import annotations
 
-import time as clock
 from collections.abc import Callable
 
 from ...core.initial_state import InitialState
@@ -46,7 +45,7 @@ def _integrate(
     progress: Callable[[float, float, int], None] | None,
     start: InitialState | None,
 ) -> Result:
-    run, extra = _segments(system, progress)
+    run, extra = _segments(system, progress, options.end_time)
     trajectory, stats = run(options, start)
     trajectory, stats, windows = through_folds(system, options, trajectory, stats, run)
     if windows:
@@ -55,23 +54,28 @@ def _integrate(
 
 
 def _segments(
-    system: System, progress: Callable[[float, float, int], None] | None
+    system: System, progress: Callable[[float, float, int], None] | None, end_time: float
 ) -> tuple[Segment, dict]:
     """A runner of one run of the system, in the C engine when the model and integrator
     qualify (options.engine forces either), and the extra of the Result that it fills: the
-    engine of the first run, the C calls, why not C."""
+    engine of the first run, the C calls, why not C. Progress is reported against the end
+    of the whole run (end_time), whatever the run's own end."""
     extra: dict = {}
 
+    def overall(t: float, end: float, steps: int) -> None:
+        progress(t, end_time, steps)
+
+    report = overall if progress is not None else None
+
     def run(options: DynamicOptions, start: InitialState | None):
-        started = clock.perf_counter()
         fallback = ""
         if options.engine != "python":
             from .. import cengine
 
-            chosen, fallback = cengine.plan(system, options)
+            chosen, fallback = cengine.plan(system, options)  # found once per System
             if chosen is not None:
                 trajectory, stats, calls = cengine.run_segment_c(
-                    system, options, chosen, progress, start, started
+                    system, options, chosen, report, start
                 )
                 extra.setdefault("engine", "c")
                 extra["engine_calls"] = extra.get("engine_calls", 0) + calls
@@ -80,6 +84,6 @@ def _segments(
                 raise ValueError(f"engine 'c' cannot run this model: {fallback}")
         if not extra:
             extra.update(engine="python", **({"engine_fallback": fallback} if fallback else {}))
-        return run_segment_python(system, options, progress, start)
+        return run_segment_python(system, options, report, start)
 
     return run, extra

@@ -23,6 +23,7 @@ import time as clock
 from collections.abc import Callable
 from dataclasses import fields, replace
 
+from ...core.errors import OptionError
 from ...core.initial_state import InitialState
 from ...core.results import SolverStats
 from ...core.system import System
@@ -87,8 +88,17 @@ def through_folds(
                 f"t = {t_from:.6g} s, where: {stalled_words})"
             )
             break
+        if t_to >= options.end_time:
+            break
         budget = _remaining(options, stats, started)
-        if t_to >= options.end_time or budget is None:
+        if budget is None:
+            trajectory.status = "failed"
+            trajectory.message = (
+                f"the run has too little left of max_steps = {options.max_steps} step attempts "
+                f"or max_wall_time = {options.max_wall_time:g} s at t = {t_to:.6g} s, where the "
+                f"energy-conserving scheme had taken over from generalized-alpha (at "
+                f"t = {t_from:.6g} s: {stalled_words}); results so far are kept"
+            )
             break
         resumed, resumed_stats = run(budget, _last_sample(system, trajectory))
         trajectory = _joined(trajectory, resumed)
@@ -99,12 +109,16 @@ def through_folds(
 
 
 def _remaining(options: DynamicOptions, stats: SolverStats, started: float):
-    """The options with what is left of max_steps and max_wall_time (None: nothing left)."""
+    """The options with what is left of max_steps and max_wall_time (None: too little left,
+    fewer steps than end_time / time_step, or no time)."""
     steps = options.max_steps - stats.steps - stats.rejected_steps
     wall = options.max_wall_time - (clock.perf_counter() - started)
     if steps <= 0 or wall <= 0.0:
         return None
-    return replace(options, max_steps=steps, max_wall_time=wall)
+    try:
+        return replace(options, max_steps=steps, max_wall_time=wall)
+    except OptionError:
+        return None
 
 
 def _last_sample(system: System, trajectory: Trajectory) -> InitialState:
