@@ -52,7 +52,9 @@ def rejections(row: Row) -> str:
 def steps_cell(row: Row) -> str:
     """The accepted steps, and the energy-conserving takeovers of the run if any."""
     takeovers = row.extra.get("takeovers", 0)
-    return f"{row.steps} ({takeovers} takeovers)" if takeovers else str(row.steps)
+    if not takeovers:
+        return str(row.steps)
+    return f"{row.steps} ({takeovers} takeover{'s' if takeovers > 1 else ''})"
 
 
 def percent(value: float) -> str:
