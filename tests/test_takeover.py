@@ -18,6 +18,7 @@ from ancf_runtime.core.initial_state import InitialState
 from ancf_runtime.core.results import SolverStats
 from ancf_runtime.solvers.dynamics import takeover
 from ancf_runtime.solvers.dynamics.driver import Trajectory
+from ancf_runtime.solvers.failures import failure_message
 from ancf_runtime.solvers.settings import DynamicOptions
 from benchmarks import cases
 
@@ -145,19 +146,30 @@ def test_a_takeover_joins_runs_on_the_sample_grid_with_the_work_carried_on() -> 
 
 
 def test_a_failed_takeover_says_where_generalized_alpha_stalled() -> None:
+    """...and recommends neither integrator again (the issue: the advice never recommends the
+    integrator that just failed)."""
     options = DynamicOptions(end_time=0.1, time_step=1e-3)
 
     def run(segment_options, start):
-        return fake([start.time, start.time + 1e-3], "failed"), stats_of(1)
+        failed = fake([start.time, start.time + 1e-3], "failed")
+        failed.message = failure_message(segment_options, start.time, 1, 1e-10, "why", start.time)
+        return failed, stats_of(1)
 
     first = fake([0.0, 1e-3], "failed", stalled_on="energy_gain")
+    first.message = failure_message(options, 1e-3, 2, 1e-10, "it gained energy", 1e-3)
     trajectory, stats, windows = takeover.through_folds(
         FakeSystem(), options, first, stats_of(1), run
     )
     assert trajectory.status == "failed"
-    assert "it had taken over from generalized-alpha at t = 0.001 s, where: stalled here" in (
-        trajectory.message
+    message = trajectory.message
+    assert message.startswith("energy-conserving failed at t = 0.001 s")
+    assert "had taken over from generalized-alpha at t = 0.001 s, where generalized-alpha " in (
+        message
     )
+    assert "it gained energy" in message
+    assert "integrator =" not in message  # neither scheme is recommended again
+    assert "spectral_radius < 1" in message and "more elements" in message
+    assert message.count("Results up to the last accepted state") == 1
     assert len(windows) == 1 and stats.takeovers == 1
 
 

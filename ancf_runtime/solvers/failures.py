@@ -42,6 +42,23 @@ def hints(options: DynamicOptions) -> str:
     return f"{tolerance}, or {implicit}"
 
 
+def takeover_hints(options: DynamicOptions) -> str:
+    """What to try when the energy-conserving scheme failed too, where it had taken over from
+    generalized-alpha (dynamics/takeover.py): neither integrator again."""
+    return (
+        f"a tighter error_tolerance (now {options.error_tolerance:g}), more elements, or "
+        f"spectral_radius < 1 (now {options.spectral_radius:g}: more numerical damping)"
+    )
+
+
+KEPT = " Results up to the last accepted state"
+
+
+def failure_words(message: str) -> str:
+    """Where and why of a failure_message, without what is kept and what to try."""
+    return message.split(KEPT, 1)[0]
+
+
 def failure_message(
     options: DynamicOptions,
     t: float,
@@ -56,6 +73,6 @@ def failure_message(
     state = f" At the last accepted state {diagnosis}." if diagnosis else ""
     return (
         f"{options.integrator} failed at t = {t:.6g} s, step {step} (h = {h:.3g} s): {reason}."
-        f"{state} Results up to the last accepted state (t = {t_ok:.6g} s) are kept. "
+        f"{state}{KEPT} (t = {t_ok:.6g} s) are kept. "
         f"Try {hints(options)}."
     )

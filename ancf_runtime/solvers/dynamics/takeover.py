@@ -27,6 +27,7 @@ from ...core.errors import OptionError
 from ...core.initial_state import InitialState
 from ...core.results import SolverStats
 from ...core.system import System
+from ..failures import failure_words, hints, takeover_hints
 from ..settings import DynamicOptions
 from .driver import Trajectory
 
@@ -74,18 +75,18 @@ def through_folds(
         budget = _remaining(options, stats, started)
         if budget is None:
             break
-        stalled_words = trajectory.message
-        rescue, rescue_stats = run(
-            replace(budget, integrator=TAKEOVER_INTEGRATOR, end_time=t_to),
-            _last_sample(system, trajectory),
-        )
+        stalled_words = failure_words(trajectory.message)
+        rescue_options = replace(budget, integrator=TAKEOVER_INTEGRATOR, end_time=t_to)
+        rescue, rescue_stats = run(rescue_options, _last_sample(system, trajectory))
         trajectory = _joined(trajectory, rescue)
         stats = _summed(stats, rescue_stats, takeovers=1)
         windows.append((t_from, float(trajectory.times[-1])))
         if rescue.status != "ok":
+            advice = f"Try {hints(rescue_options)}."
             trajectory.message = (
-                f"{rescue.message} (it had taken over from generalized-alpha at "
-                f"t = {t_from:.6g} s, where: {stalled_words})"
+                f"{rescue.message.replace(advice, f'Try {takeover_hints(options)}.')} The "
+                f"energy-conserving scheme had taken over from generalized-alpha at "
+                f"t = {t_from:.6g} s, where {stalled_words}."
             )
             break
         if t_to >= options.end_time:
@@ -97,7 +98,7 @@ def through_folds(
                 f"the run has too little left of max_steps = {options.max_steps} step attempts "
                 f"or max_wall_time = {options.max_wall_time:g} s at t = {t_to:.6g} s, where the "
                 f"energy-conserving scheme had taken over from generalized-alpha (at "
-                f"t = {t_from:.6g} s: {stalled_words}); results so far are kept"
+                f"t = {t_from:.6g} s, where {stalled_words}); results so far are kept"
             )
             break
         resumed, resumed_stats = run(budget, _last_sample(system, trajectory))
