@@ -79,7 +79,19 @@ class Bodies:
         self.count = len(bodies)
 
     def _rows(self, x: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(x[self.dofs])
+        """The bodies' element rows of a full vector, or of sample rows (samples, n_full)
+        stacked sample-major (samples * bodies, 8)."""
+        return np.ascontiguousarray(x[..., self.dofs].reshape(-1, N_DOF))
+
+    def _per_body(self, q: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
+        """Per-body inputs, repeated for every sample row of q (as they are for one state)."""
+        if q.ndim == 1:
+            return list(values)
+        return [np.tile(x, len(q)) for x in values]
+
+    def _full(self, rows: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Full force(s) of the bodies' rows, one per sample row of q."""
+        return self.system.scatter(rows.reshape(*q.shape[:-1], self.count, N_DOF), self.dofs)
 
     def inertia_forces(
         self,
@@ -90,72 +102,88 @@ class Bodies:
         coefficients: tuple[float, float, float] | None,
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """Full inertia (and mass-damping) force of the bodies and, with (c_a, c_v, c_q), their
-        blocks c_a M_b + c_v dF/dv + c_q dF/dq (one per body, on its element)."""
-        n = self.count
+        blocks c_a M_b + c_v dF/dv + c_q dF/dq (one per body, on its element). Sample rows of
+        (q, v, a) give a force per sample (no blocks)."""
+        rows = self._rows(q)
+        n = len(rows)
         force = np.empty((n, N_DOF))
         mats = [np.empty((n, N_DOF, N_DOF)) for _ in range(3)] if coefficients else [None] * 3
         self.kernels.body_inertia(
-            self._rows(q),
+            rows,
             self._rows(v),
             self._rows(a),
-            self.position,
-            self.length,
-            self.mass,
-            self.inertia,
-            self.offset_t,
-            self.offset_n,
-            np.full(n, alpha),
+            *self._per_body(
+                q,
+                self.position,
+                self.length,
+                self.mass,
+                self.inertia,
+                self.offset_t,
+                self.offset_n,
+                np.full(self.count, alpha),
+            ),
             force,
             *mats,
         )
         blocks = None
         if coefficients is not None:
             blocks = sum(c * m for c, m in zip(coefficients, mats, strict=True))
-        return self.system.scatter(force, self.dofs), blocks
+        return self._full(force, q), blocks
 
     def mass_blocks(self, q: np.ndarray) -> np.ndarray:
-        """The bodies' mass matrices (n_bodies, 8, 8) at full coordinates q."""
-        zero = np.zeros(self.system.n_full)
-        n = self.count
+        """The bodies' mass matrices (n_bodies, 8, 8) at full coordinates q ((samples,
+        n_bodies, 8, 8) of sample rows)."""
+        rows = self._rows(q)
+        zero = np.zeros_like(rows)
+        n = len(rows)
         mass = np.empty((n, N_DOF, N_DOF))
         self.kernels.body_inertia(
-            self._rows(q),
-            self._rows(zero),
-            self._rows(zero),
-            self.position,
-            self.length,
-            self.mass,
-            self.inertia,
-            self.offset_t,
-            self.offset_n,
-            np.zeros(n),
+            rows,
+            zero,
+            zero,
+            *self._per_body(
+                q,
+                self.position,
+                self.length,
+                self.mass,
+                self.inertia,
+                self.offset_t,
+                self.offset_n,
+                np.zeros(self.count),
+            ),
             np.empty((n, N_DOF)),
             mass,
             None,
             None,
         )
-        return mass
+        return mass.reshape(*q.shape[:-1], self.count, N_DOF, N_DOF)
 
     def gravity_forces(
         self, q: np.ndarray, gravity: tuple[float, float], jacobian: bool
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """Full generalized gravity force of the bodies and its blocks dQ/dq."""
-        n = self.count
+        """Full generalized gravity force of the bodies and its blocks dQ/dq; sample rows of
+        q with gravity components per sample (arrays) give a force per sample (no blocks)."""
+        rows = self._rows(q)
+        n = len(rows)
         force = np.empty((n, N_DOF))
         matrix = np.empty((n, N_DOF, N_DOF)) if jacobian else None
+        gx, gy = (
+            np.ascontiguousarray(
+                np.broadcast_to(np.asarray(g, float)[..., None], (*q.shape[:-1], self.count))
+            ).ravel()
+            for g in gravity
+        )
         self.kernels.body_gravity(
-            self._rows(q),
-            self.position,
-            self.length,
-            self.mass,
-            self.offset_t,
-            self.offset_n,
-            np.full(n, gravity[0]),
-            np.full(n, gravity[1]),
+            rows,
+            *self._per_body(
+                q, self.position, self.length, self.mass, self.offset_t, self.offset_n
+            ),
+            gx,
+            gy,
             force,
             matrix,
         )
-        return self.system.scatter(force, self.dofs), matrix
+        return self._full(force, q), matrix
 
     def states(self, q: np.ndarray, v: np.ndarray | None) -> np.ndarray:
         """[kinetic, gravity potential, x_c, y_c, angle] of every body for sample rows of full

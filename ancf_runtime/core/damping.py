@@ -66,35 +66,39 @@ class MaterialDamping:
         self, q: np.ndarray, v: np.ndarray, coefficients: tuple[float, float] | None
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """Full damping force at full (q, v) and, with coefficients (c_v, c_q), the element
-        blocks c_v dF/dv + c_q dF/dq."""
+        blocks c_v dF/dv + c_q dF/dq; sample rows of (q, v) give a force per sample."""
         system = self.system
-        total = self.mass_damping * (system.full_mass @ v) if self.mass_damping else 0.0
-        total = np.zeros(system.n_full) + total
+        samples = q.shape[:-1]  # () for one state, (samples,) for sample rows
+        total = np.zeros((*samples, system.n_full))
+        if self.mass_damping:
+            total += self.mass_damping * (system.full_mass @ v.T).T
         blocks = None
         if coefficients is not None:
             c_v, c_q = coefficients
             blocks = (c_v * self.mass_damping) * system.element_mass
         for module, k in self.groups:
             dofs = system.element_dofs[k]
-            e, ed = np.ascontiguousarray(q[dofs]), np.ascontiguousarray(v[dofs])
-            force = np.empty((len(k), 8))
+            rows = [np.ascontiguousarray(x[..., dofs].reshape(-1, 8)) for x in (q, v)]
+            force = np.empty((len(rows[0]), 8))
             damping = stiffness = None
             if coefficients is not None:
                 damping, stiffness = np.empty((len(k), 8, 8)), np.empty((len(k), 8, 8))
+            inputs = (
+                system.length,
+                system.youngs_modulus,
+                system.area,
+                system.second_moment,
+                self.axial_time,
+                self.bending_time,
+            )
             module.damping_force(
-                e,
-                ed,
-                system.length[k],
-                system.youngs_modulus[k],
-                system.area[k],
-                system.second_moment[k],
-                self.axial_time[k],
-                self.bending_time[k],
+                *rows,
+                *(np.tile(x[k], samples[0]) if samples else x[k] for x in inputs),
                 force,
                 damping,
                 stiffness,
             )
-            total += system.scatter(force, dofs)
+            total += system.scatter(force.reshape(*samples, len(k), 8), dofs)
             if coefficients is not None:
                 blocks[k] += c_v * damping + c_q * stiffness
         return total, blocks

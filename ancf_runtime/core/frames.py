@@ -58,58 +58,74 @@ class RotatedNodes:
             nodes.extend([k] * len(b))
         return BlockHits(*(np.array(x, dtype=np.intp) for x in (blocks, locals_, nodes)))
 
-    def _at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        cached = self._cache.get(t)
+    @staticmethod
+    def _matrices(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """R(theta), T' T^T and T'' T^T of angles (..., k, 3) [theta, theta', theta''],
+        shaped (..., k, 2, 2)."""
+        theta, rate, acceleration = np.moveaxis(angles, -1, 0)
+        c, s = np.cos(theta), np.sin(theta)
+        rotations = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+        first = rate[..., None, None] * QUARTER_TURN
+        second = acceleration[..., None, None] * QUARTER_TURN - (rate**2)[..., None, None] * np.eye(2)
+        return rotations, first, second
+
+    def _at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(angles, rotations, T' T^T, T'' T^T) at a time t, or at every time of an array
+        (then with a leading sample axis); the last few kept."""
+        key = float(t) if np.ndim(t) == 0 else ("samples", np.asarray(t, float).tobytes())
+        cached = self._cache.get(key)
         if cached is None:
-            angles = np.array([profile.evaluate(t) for profile in self.profiles], dtype=float)
-            theta, rate, acceleration = angles.T
-            c, s = np.cos(theta), np.sin(theta)
-            rotations = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
-            eye = np.eye(2)[None]
-            first = rate[:, None, None] * QUARTER_TURN[None]
-            second = (
-                acceleration[:, None, None] * QUARTER_TURN[None] - (rate**2)[:, None, None] * eye
-            )
+            times = np.atleast_1d(np.asarray(t, float))
+            angles = np.array(
+                [[profile.evaluate(float(x)) for profile in self.profiles] for x in times],
+                dtype=float,
+            ).reshape(len(times), len(self.profiles), 3)
+            if np.ndim(t) == 0:
+                angles = angles[0]
             if len(self._cache) > 8:
                 self._cache.clear()
-            cached = self._cache[t] = (angles, rotations, first, second)
+            cached = self._cache[key] = (angles, *self._matrices(angles))
         return cached
 
-    def angles(self, t: float) -> np.ndarray:
-        """(k, 3): theta, theta', theta'' of every drive at t."""
+    def angles(self, t: float | np.ndarray) -> np.ndarray:
+        """(k, 3): theta, theta', theta'' of every drive at t ((samples, k, 3) at times t)."""
         return self._at(t)[0]
 
-    def rotations(self, t: float) -> np.ndarray:
-        """R(theta(t)) of every pair, (k, 2, 2)."""
+    def rotations(self, t: float | np.ndarray) -> np.ndarray:
+        """R(theta(t)) of every pair, (k, 2, 2) ((samples, k, 2, 2) at times t)."""
         return self._at(t)[1]
 
-    def rates(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """T' T^T and T'' T^T of every pair at t, (k, 2, 2) each."""
+    def rates(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """T' T^T and T'' T^T of every pair at t, (k, 2, 2) each (a leading sample axis at
+        times t)."""
         _, _, first, second = self._at(t)
         return first, second
 
     # ------------------------------------------------------------------ vectors
+    # t is a time, or an array of times with one row of vectors per time (sample rows)
     def _turn(self, vectors: np.ndarray, matrices: np.ndarray, transpose: bool) -> np.ndarray:
         out = np.array(vectors, dtype=float, copy=True)
         pairs = out[..., self.dofs]  # (..., k, 2)
-        spec = "kji,...kj->...ki" if transpose else "kij,...kj->...ki"
+        spec = "...kji,...kj->...ki" if transpose else "...kij,...kj->...ki"
         out[..., self.dofs] = np.einsum(spec, matrices, pairs)
         return out
 
-    def to_full(self, qt: np.ndarray, t: float) -> np.ndarray:
+    def to_full(self, qt: np.ndarray, t: float | np.ndarray) -> np.ndarray:
         """q = T(t) qt (any leading sample axes)."""
         return self._turn(qt, self.rotations(t), False)
 
-    def to_frame(self, vector: np.ndarray, t: float) -> np.ndarray:
+    def to_frame(self, vector: np.ndarray, t: float | np.ndarray) -> np.ndarray:
         """T(t)^T v: full coordinates or a full generalized force, in the rotating frames."""
         return self._turn(vector, self.rotations(t), True)
 
-    def frame_velocity(self, qt: np.ndarray, t: float) -> np.ndarray:
+    def frame_velocity(self, qt: np.ndarray, t: float | np.ndarray) -> np.ndarray:
         """T' qt (zero but on the pairs)."""
         first, _ = self.rates(t)
         return self._on_pairs(self.to_full(qt, t), first)
 
-    def frame_acceleration(self, qt: np.ndarray, vt: np.ndarray, t: float) -> np.ndarray:
+    def frame_acceleration(
+        self, qt: np.ndarray, vt: np.ndarray, t: float | np.ndarray
+    ) -> np.ndarray:
         """2 T' qt' + T'' qt, the acceleration of the frames (zero but on the pairs)."""
         first, second = self.rates(t)
         return 2.0 * self._on_pairs(self.to_full(vt, t), first) + self._on_pairs(
@@ -119,7 +135,7 @@ class RotatedNodes:
     def _on_pairs(self, full: np.ndarray, matrices: np.ndarray) -> np.ndarray:
         """A full vector that is `matrices` times `full` on the pairs and zero elsewhere."""
         out = np.zeros_like(full)
-        out[..., self.dofs] = np.einsum("kij,...kj->...ki", matrices, full[..., self.dofs])
+        out[..., self.dofs] = np.einsum("...kij,...kj->...ki", matrices, full[..., self.dofs])
         return out
 
     # ------------------------------------------------------------------ blocks
@@ -127,7 +143,7 @@ class RotatedNodes:
         self,
         blocks: np.ndarray,
         hits: BlockHits,
-        t: float,
+        t: float | np.ndarray,
         right: np.ndarray | None = None,
         right_only: bool = False,
     ) -> np.ndarray:
@@ -136,9 +152,34 @@ class RotatedNodes:
         right (k, 2, 2): B is first multiplied on the right by F, the pair block of a full
         matrix that is F on each pair and the identity elsewhere (zero elsewhere when
         right_only), so that T^T B F T is assembled (the rheonomic and midpoint terms).
+        t an array of times: blocks (samples, n_blocks, m, m) (or one stack for every sample),
+        each sample's stack turned at its time.
         """
         if len(hits) == 0 and not right_only:
             return blocks
+        if np.ndim(t) == 0:
+            return self._project(blocks, hits, self.rotations(t)[hits.node], right, right_only)
+        samples, (n_blocks, m) = len(t), blocks.shape[-3:-1]
+        stack = np.broadcast_to(blocks, (samples, n_blocks, m, m)).reshape(-1, m, m)
+        sample = np.repeat(np.arange(samples), len(hits))
+        stacked = BlockHits(
+            sample * n_blocks + np.tile(hits.block, samples),
+            np.tile(hits.local, samples),
+            np.tile(hits.node, samples),
+        )
+        rotations = self.rotations(t)[sample, stacked.node]
+        out = self._project(stack, stacked, rotations, right, right_only)
+        return out.reshape(samples, n_blocks, m, m)
+
+    @staticmethod
+    def _project(
+        blocks: np.ndarray,
+        hits: BlockHits,
+        rotations: np.ndarray,
+        right: np.ndarray | None,
+        right_only: bool,
+    ) -> np.ndarray:
+        """project_blocks with the rotation (h, 2, 2) of every hit."""
         out = np.array(blocks, dtype=float, copy=True)
         b, p, k = hits.block, hits.local, hits.node
         pair = p[:, None] + np.arange(2)[None, :]
@@ -149,7 +190,6 @@ class RotatedNodes:
             if right_only:
                 out = np.zeros_like(out)
             out[b[:, None], :, pair] = columns.transpose(0, 2, 1)
-        rotations = self.rotations(t)[k]
         rows = out[b[:, None], pair, :]  # (h, 2, m)
         out[b[:, None], pair, :] = np.einsum("hji,hjm->him", rotations, rows)
         columns = out[b[:, None], :, pair].transpose(0, 2, 1)  # (h, m, 2)

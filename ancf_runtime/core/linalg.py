@@ -69,6 +69,28 @@ class MatrixLayout:
         """Storage of the sum of `values` (one per entry given at construction)."""
         return np.bincount(self.slots, weights=values.ravel(), minlength=self.size + 1)[: self.size]
 
+    def assemble_samples(self, values: np.ndarray) -> np.ndarray:
+        """Storages (samples, size) of one row of `values` (samples, entries) each: assemble
+        of every row, in one bincount."""
+        samples, width = len(values), self.size + 1
+        slots = (np.arange(samples)[:, None] * width + self.slots[None, :]).ravel()
+        total = np.bincount(slots, weights=values.ravel(), minlength=samples * width)
+        return total.reshape(samples, width)[:, : self.size]
+
+    def solve_samples(self, storages: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """x_s = A_s^-1 b_s of every sample: storages (samples, size), rhs (samples, n); the
+        dense ones in one batched LAPACK solve, the others factor by factor. Raises
+        SingularMatrix."""
+        if self.kind != "dense":
+            return np.array(
+                [self.solve(self.factor(a), b) for a, b in zip(storages, rhs, strict=True)]
+            ).reshape(rhs.shape)
+        matrices = storages.reshape(len(storages), self.n, self.n).transpose(0, 2, 1)
+        try:
+            return np.linalg.solve(matrices, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError as error:
+            raise SingularMatrix(f"singular matrix ({error})") from error
+
     def to_sparse(self, storage: np.ndarray) -> sps.csc_matrix:
         """The stored matrix as scipy sparse (for products, eigen solvers and tests)."""
         if self.kind == "dense":

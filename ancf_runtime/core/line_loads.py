@@ -85,33 +85,44 @@ class LineLoads:
         self, q: np.ndarray, factors: np.ndarray, jacobian: bool
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """Full generalized force Q of the loads at full coordinates q (values times their
-        factors) and, optionally, dQ/dq as element blocks (n_elements, 8, 8)."""
+        factors) and, optionally, dQ/dq as element blocks (n_elements, 8, 8); sample rows of
+        q with factors (samples, loads) give a force per sample (no blocks)."""
         system = self.system
-        total = np.zeros(system.n_full)
+        lead = q.shape[:-1]  # () for one state, (samples,) for sample rows (and factors)
+        total = np.zeros((*lead, system.n_full))
         blocks = np.zeros((system.n_elements, N_DOF, N_DOF)) if jacobian else None
         for load, vector in self.global_vectors:
-            total += factors[load] * vector
+            total += np.asarray(factors[..., load])[..., None] * vector
         for part, call in ((self.followers, self._follower), (self.local, self._local)):
             if len(part.elements) == 0:
                 continue
-            e = np.ascontiguousarray(q[system.element_dofs[part.elements]])
-            scaled = part.values * factors[part.loads][:, None]
-            force = np.zeros((len(part.elements), N_DOF))
-            matrix = np.zeros((len(part.elements), N_DOF, N_DOF)) if jacobian else None
+            dofs = system.element_dofs[part.elements]
+            e = np.ascontiguousarray(q[..., dofs].reshape(-1, N_DOF))
+            scaled = (part.values * factors[..., part.loads][..., None]).reshape(-1, 2)
+            force = np.zeros((len(e), N_DOF))
+            matrix = np.zeros((len(e), N_DOF, N_DOF)) if jacobian else None
             call(part, e, scaled, force, matrix)
-            total += system.scatter(force, system.element_dofs[part.elements])
+            total += system.scatter(force.reshape(*lead, *dofs.shape), dofs)
             if jacobian:
                 np.add.at(blocks, part.elements, matrix)
         return total, blocks
 
     def _follower(self, part, e, scaled, force, matrix) -> None:
-        length = self.system.length[part.elements]
+        repeat = len(e) // len(part.elements)
+        length = np.tile(self.system.length[part.elements], repeat)
         self.kernels.follower_force(
-            e, part.positions, length, scaled[:, 0].copy(), scaled[:, 1].copy(), force, matrix
+            e,
+            np.tile(part.positions, repeat),
+            length,
+            scaled[:, 0].copy(),
+            scaled[:, 1].copy(),
+            force,
+            matrix,
         )
 
     def _local(self, part, e, scaled, force, matrix) -> None:
-        length = self.system.length[part.elements]
+        repeat = len(e) // len(part.elements)
+        length = np.tile(self.system.length[part.elements], repeat)
         self.kernels.distributed_local_force(
             e, length, scaled[:, 0].copy(), scaled[:, 1].copy(), force, matrix
         )

@@ -82,9 +82,11 @@ class Machines:
         jacobian: bool,
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Contribution to f(q, t) at full coordinates q (loads with a minus sign), the element
-        blocks of its derivative in q and the servos' pair blocks."""
+        blocks of its derivative in q and the servos' pair blocks. Sample rows of q with times
+        t, load factors (or None), factors (samples, loads) and gravity factors (samples,)
+        give a force per sample (not jacobian)."""
         system = self.system
-        total = np.zeros(system.n_full)
+        total = np.zeros((*q.shape[:-1], system.n_full))
         blocks = self._blocks() if jacobian else None
         pairs = None
         if self.line_loads is not None:
@@ -93,7 +95,7 @@ class Machines:
             if jacobian:
                 blocks -= matrix
         gravity = system.model.gravity
-        if self.bodies is not None and gravity != (0.0, 0.0) and gravity_factor != 0.0:
+        if self.bodies is not None and gravity != (0.0, 0.0) and np.any(gravity_factor != 0.0):
             g = (gravity_factor * gravity[0], gravity_factor * gravity[1])
             force, matrix = self.bodies.gravity_forces(q, g, jacobian)
             total -= force
@@ -116,9 +118,10 @@ class Machines:
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Velocity- and acceleration-dependent forces at full (q, v, a): damping, servo
         dampers and, unless a is None, the bodies' inertia; with (c_a, c_v, c_q), the element
-        blocks c_a dF/da + c_v dF/dv + c_q dF/dq and the pair blocks."""
+        blocks c_a dF/da + c_v dF/dv + c_q dF/dq and the pair blocks. Sample rows of (q, v,
+        a) at times t give a force per sample (no coefficients)."""
         system = self.system
-        total = np.zeros(system.n_full)
+        total = np.zeros((*q.shape[:-1], system.n_full))
         blocks = self._blocks() if coefficients else None
         pairs = None
         c_vq = None if coefficients is None else coefficients[1:]
@@ -136,7 +139,7 @@ class Machines:
             alpha = system.model.mass_damping
             if a is None:  # the bodies' mass damping alone: alpha M_b v
                 mass = self.bodies.mass_blocks(q)
-                rows = np.einsum("bij,bj->bi", mass, v[self.bodies.dofs])
+                rows = np.einsum("...bij,...bj->...bi", mass, v[..., self.bodies.dofs])
                 total += alpha * system.scatter(rows, self.bodies.dofs)
             else:
                 force, matrix = self.bodies.inertia_forces(q, v, a, alpha, coefficients)
@@ -146,11 +149,13 @@ class Machines:
         return total, blocks, pairs
 
     def mass_blocks(self, q: np.ndarray) -> np.ndarray | None:
-        """Element blocks of the bodies' mass matrices at full q (None without bodies)."""
+        """Element blocks of the bodies' mass matrices at full q (None without bodies);
+        (samples, n_elements, 8, 8) of sample rows."""
         if self.bodies is None:
             return None
-        blocks = self._blocks()
-        np.add.at(blocks, self.bodies.elements, self.bodies.mass_blocks(q))
+        blocks = np.zeros((*q.shape[:-1], self.system.n_elements, N_DOF, N_DOF))
+        where = (slice(None),) * (q.ndim - 1) + (self.bodies.elements,)
+        np.add.at(blocks, where, self.bodies.mass_blocks(q))
         return blocks
 
     def body_energies(self, q: np.ndarray, v: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:

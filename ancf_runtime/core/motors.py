@@ -111,26 +111,35 @@ class _Servos:
         self.kernel = motors.kernels.servo if self.points == 2 else motors.kernels.servo_ground
 
     def __call__(self, q, v, angle, rate, stiffness, damping, coefficients):
-        """(force rows (count, size), [psi, torque] rows, matrix rows or None)."""
+        """(force rows (count, size), [psi, torque] rows, matrix rows or None); sample rows of
+        (q, v) with references (samples, count): rows (samples * count, ...), sample-major."""
         count, size = len(self.indices), N_DOF * self.points
+        lead = q.shape[:-1]  # () for one state, (samples,) for sample rows
+
+        def per_servo(x):
+            if not lead:
+                return x
+            return np.ascontiguousarray(np.broadcast_to(x, (*lead, count))).ravel()
+
         arguments = []
         for p in range(self.points):
             arguments += [
-                np.ascontiguousarray(q[self.dofs[p]]),
-                np.ascontiguousarray(v[self.dofs[p]]),
-                self.position[p],
-                self.length[p],
+                np.ascontiguousarray(q[..., self.dofs[p]].reshape(-1, N_DOF)),
+                np.ascontiguousarray(v[..., self.dofs[p]].reshape(-1, N_DOF)),
+                per_servo(self.position[p]),
+                per_servo(self.length[p]),
             ]
-        force, state = np.zeros((count, size)), np.zeros((count, 2))
+        rows = len(arguments[0])
+        force, state = np.zeros((rows, size)), np.zeros((rows, 2))
         matrices = (None, None)
         if coefficients is not None:
             matrices = (np.zeros((count, size, size)), np.zeros((count, size, size)))
         self.kernel(
             *arguments,
-            stiffness,
-            damping,
-            self.reference + angle,
-            rate,
+            per_servo(stiffness),
+            per_servo(damping),
+            per_servo(self.reference + angle),
+            per_servo(rate),
             force,
             state,
             *matrices,
@@ -188,8 +197,20 @@ class Motors:
         return np.arctan2(state[:, 3], state[:, 2])
 
     def _references(self, indices, t, load_factor) -> tuple[np.ndarray, np.ndarray]:
-        values = [self.motors[i].reference(t, load_factor) for i in indices]
-        return np.array([v for v, _ in values]), np.array([r for _, r in values])
+        """(values, rates) of the motors' profiles, (count,) each; at an array of times t (and
+        load factors, or None) (samples, count) each."""
+        if np.ndim(t) == 0:
+            values = [self.motors[i].reference(t, load_factor) for i in indices]
+            return np.array([v for v, _ in values]), np.array([r for _, r in values])
+        factors = [None] * len(t) if load_factor is None else np.asarray(load_factor, float)
+        values = np.array(
+            [
+                [self.motors[i].reference(float(x), f if f is None else float(f)) for i in indices]
+                for x, f in zip(t, factors, strict=True)
+            ],
+            dtype=float,
+        ).reshape(len(t), len(indices), 2)
+        return values[..., 0], values[..., 1]
 
     # ------------------------------------------------------------------ forces
     def configuration(
@@ -198,25 +219,27 @@ class Motors:
         """Contribution to f of the torque motors (minus their moments) and the servo springs:
         full vector, element blocks of its dq-derivative and the servos' pair blocks."""
         system = self.system
-        total = np.zeros(system.n_full)
+        total = np.zeros((*q.shape[:-1], system.n_full))
         blocks = np.zeros((system.n_elements, N_DOF, N_DOF)) if jacobian else None
         if len(self.moment_motor):
             values, _ = self._references(self.moment_motor, t, load_factor)
-            e = np.ascontiguousarray(q[system.element_dofs[self.moment_elements]])
+            dofs = system.element_dofs[self.moment_elements]
+            e = np.ascontiguousarray(q[..., dofs].reshape(-1, N_DOF))
             out = np.zeros((len(e), N_DOF))
             matrix = np.zeros((len(e), N_DOF, N_DOF)) if jacobian else None
+            repeat = len(e) // len(dofs)
             system.common.point_moment(
                 e,
-                self.moment_positions,
-                system.length[self.moment_elements],
-                self.moment_signs * values,
+                np.tile(self.moment_positions, repeat),
+                np.tile(system.length[self.moment_elements], repeat),
+                (self.moment_signs * values).ravel(),
                 out,
                 matrix,
             )
-            total -= system.scatter(out, system.element_dofs[self.moment_elements])
+            total -= system.scatter(out.reshape(*q.shape[:-1], len(dofs), N_DOF), dofs)
             if jacobian:
                 np.add.at(blocks, self.moment_elements, -matrix)
-        zero = np.zeros(system.n_full)
+        zero = np.zeros_like(q)
         pairs = self._servo_forces(
             q, zero, t, load_factor, "spring", (0.0, 1.0) if jacobian else None, total, blocks
         )
@@ -227,7 +250,7 @@ class Motors:
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """Contribution to f of the servo dampers, with blocks c_v dF/dv + c_q dF/dq."""
         system = self.system
-        total = np.zeros(system.n_full)
+        total = np.zeros((*q.shape[:-1], system.n_full))
         blocks = np.zeros((system.n_elements, N_DOF, N_DOF)) if coefficients else None
         pairs = self._servo_forces(q, v, t, None, "damper", coefficients, total, blocks)
         return total, blocks, pairs
@@ -249,7 +272,7 @@ class Motors:
                 stiffness, damping = np.zeros_like(rate), servos.damping
             force, _, matrix = servos(q, v, angle, rate, stiffness, damping, coefficients)
             dofs = np.concatenate(servos.dofs, axis=1)
-            total += self.system.scatter(force, dofs)
+            total += self.system.scatter(force.reshape(*q.shape[:-1], *dofs.shape), dofs)
             if matrix is None:
                 continue
             if servos is self.pairs:
@@ -278,9 +301,6 @@ class Motors:
         servos = self.pairs if motor.base is not None else self.grounded
         k = servos.indices.index(i)
         v = np.zeros_like(q) if v is None else v
-        out = np.empty(len(times))
-        for s, t in enumerate(times):
-            angle, rate = self._references(servos.indices, float(t), None)
-            _, state, _ = servos(q[s], v[s], angle, rate, servos.stiffness, servos.damping, None)
-            out[s] = state[k, 1]
-        return out
+        angle, rate = self._references(servos.indices, np.asarray(times, float), None)
+        _, state, _ = servos(q, v, angle, rate, servos.stiffness, servos.damping, None)
+        return state.reshape(len(q), len(servos.indices), 2)[:, k, 1]

@@ -12,7 +12,8 @@ import numpy as np
 import scipy.sparse as sps
 
 from .element_inputs import kernel_inputs
-from .probes import point_states
+from .model import N_DOF
+from .probes import point_states, sample_chunks
 
 if TYPE_CHECKING:
     from .system import System
@@ -27,7 +28,7 @@ def balance(
     qd: np.ndarray | None = None,
 ) -> np.ndarray:
     """M q'' + Q_elastic - Q_applied for every sample, shaped (n_samples, n_full), vectorized
-    (with machines: their forces too, sample by sample).
+    over the samples (with machines: their forces too).
 
     q'' comes from the equations of motion (dynamic) or is zero (static).
     """
@@ -62,10 +63,9 @@ def balance(
         for (_, vector), k in zip(system.point_forces, force_columns, strict=True):
             balance -= factors[:, k : k + 1] * vector[None, :]
     if system.machines is not None:
-        return _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic)
-    if dynamic and system.rotating:
-        for i, t in enumerate(time):
-            balance[i] += _rotating_inertia(system, float(t), q[i], qd[i], balance[i], None)
+        balance += _machine_forces(system, time, q, qd, factors, gravity_factor, dynamic)
+    if dynamic and (system.rotating or system.machines is not None):
+        balance += _inertia(system, np.asarray(time, float), q, qd, balance)
     elif dynamic:
         inertia_rhs = np.zeros((ns, system.n_full))
         balance_reduced = system.DT @ balance.T
@@ -76,65 +76,82 @@ def balance(
     return balance
 
 
-def _rotating_inertia(
-    system: System,
-    t: float,
-    q: np.ndarray,
-    qd: np.ndarray,
-    forces: np.ndarray,
-    body_mass: sps.csr_matrix | None,
-) -> np.ndarray:
-    """M q'' of a sample with driven clamps: q'' = T D a + 2 T' D v + T'' qt, with a from
-    Mbar(t) a = -D^T T^T (forces + M (2 T' D v + T'' qt)); M includes the bodies' masses."""
-    frames = system.frames
-    qt = frames.to_frame(q, t)
-    vt = frames.to_frame(qd - frames.frame_velocity(qt, t), t)
-    turning = frames.frame_acceleration(qt, vt, t)
-    mass = system.full_mass if body_mass is None else system.full_mass + body_mass
-    storage = system.assemble_matrix(system.element_mass, t=t)
-    if body_mass is not None:
-        blocks = system.machines.mass_blocks(q)
-        storage = storage + system.assemble_matrix(blocks, t=t)
-    reduced = -system.layout.solve(
-        system.layout.factor(storage), system.reduce(forces + mass @ turning, t)
-    )
-    return mass @ (frames.to_full(system.D @ reduced, t) + turning)
-
-
-def _machine_balance(system, time, q, qd, balance, factors, gravity_factor, dynamic):
-    """The balance of a model with machines: their configuration forces and, dynamic, their
-    damping and the bodies' inertia, with q'' from M(q) q'' = -(forces), sample by sample."""
+def _machine_forces(system, time, q, qd, factors, gravity_factor, dynamic) -> np.ndarray:
+    """The machines' configuration forces of every sample and, dynamic, their damping and the
+    bodies' velocity terms (at zero acceleration), (samples, n_full)."""
     machines = system.machines
-    zero = np.zeros(system.n_full)
-    for i, t in enumerate(time):
-        load_factor = None if dynamic else float(t)
-        balance[i] += machines.configuration(
-            q[i], float(t), load_factor, factors[i], gravity_factor[i], False
-        )[0]
-        if not dynamic:
-            continue
-        v = zero if qd is None else qd[i]
-        balance[i] += machines.dynamic(q[i], v, zero, float(t), None)[0]
-        mass = system.mass_storage
-        blocks = machines.mass_blocks(q[i])
-        body_mass = None
-        if blocks is not None:
-            r = np.repeat(system.element_dofs, 8, axis=1).ravel()
-            c = np.tile(system.element_dofs, (1, 8)).ravel()
-            body_mass = sps.csr_matrix(
-                (blocks.ravel(), (r, c)), shape=(system.n_full, system.n_full)
-            )
-        if system.rotating:
-            balance[i] += _rotating_inertia(system, float(t), q[i], v, balance[i], body_mass)
-            continue
-        if blocks is not None:
-            mass = mass + system.assemble_matrix(blocks)
-        reduced = -system.layout.solve(system.layout.factor(mass), system.DT @ balance[i])
-        acceleration = system.D @ reduced
-        balance[i] += system.full_mass @ acceleration
-        if body_mass is not None:
-            balance[i] += body_mass @ acceleration
-    return balance
+    time = np.asarray(time, float)
+    load_factor = None if dynamic else time
+    total = machines.configuration(q, time, load_factor, factors, gravity_factor, False)[0]
+    if dynamic:
+        v = np.zeros_like(q) if qd is None else qd
+        total += machines.dynamic(q, v, np.zeros_like(q), time, None)[0]
+    return total
+
+
+def _inertia(
+    system: System, time: np.ndarray, q: np.ndarray, qd: np.ndarray | None, forces: np.ndarray
+) -> np.ndarray:
+    """M q'' of every sample, with q'' from the equations of motion, when the mass differs
+    from sample to sample (driven clamps, rigid bodies) or includes the bodies' masses.
+
+    q'' = T D a + 2 T' D v + T'' qt with Mbar a = -D^T T^T (forces + M (2 T' D v + T'' qt))
+    (T = I without driven clamps); M includes the bodies' masses. Chunks of samples, each
+    assembled and solved in a few vectorized calls.
+    """
+    v = np.zeros_like(q) if qd is None else qd
+    out = np.empty_like(forces)
+    width = max(system.layout.size, system.n_elements * N_DOF * N_DOF)
+    for chunk in sample_chunks(len(q), width):
+        out[chunk] = _chunk_inertia(system, time[chunk], q[chunk], v[chunk], forces[chunk])
+    return out
+
+
+def _chunk_inertia(system, t, q, v, forces) -> np.ndarray:
+    frames, machines = system.frames, system.machines
+    bodies = None if machines is None else machines.bodies
+    body_blocks = None if bodies is None else bodies.mass_blocks(q)  # (samples, bodies, 8, 8)
+
+    def mass_times(x: np.ndarray) -> np.ndarray:  # M x of sample rows, bodies included
+        y = (system.full_mass @ x.T).T
+        if body_blocks is not None:
+            rows = np.einsum("sbij,sbj->sbi", body_blocks, x[:, bodies.dofs])
+            y += system.scatter(rows, bodies.dofs)
+        return y
+
+    turning = 0.0
+    if frames is not None:
+        qt = frames.to_frame(q, t)
+        vt = frames.to_frame(v - frames.frame_velocity(qt, t), t)
+        turning = frames.frame_acceleration(qt, vt, t)
+        rhs = system.reduce(forces + mass_times(turning), t)
+    else:
+        rhs = system.reduce(forces)
+    layout = system.layout
+    if frames is None and (bodies is None or not bodies.rigid):  # one constant mass matrix
+        lu = system.derived(
+            "reactions.machine_mass_lu", system.model_state(), lambda: _constant_mass(system)
+        )
+        reduced = -layout.solve(lu, np.asfortranarray(rhs.T)).T
+    else:
+        blocks = system.element_mass
+        if bodies is not None:
+            blocks = blocks + machines.mass_blocks(q)
+        storages = system.assemble_matrix(blocks, t=t if frames is not None else np.zeros(len(q)))
+        reduced = -layout.solve_samples(storages, rhs)
+    acceleration = (system.D @ reduced.T).T
+    if frames is not None:
+        acceleration = frames.to_full(acceleration, t) + turning
+    return mass_times(acceleration)
+
+
+def _constant_mass(system: System):
+    """The LU of the reduced mass, the bodies' (point masses') included: no driven clamp."""
+    storage = system.mass_storage
+    blocks = system.machines.mass_blocks(np.asarray(system.q_reference, float))
+    if blocks is not None:
+        storage = storage + system.assemble_matrix(blocks)
+    return system.layout.factor(storage)
 
 
 def _joints(system: System) -> tuple[sps.csr_matrix, np.ndarray]:
@@ -171,9 +188,7 @@ def ground_reactions(
     forces = balance(system, time, q, dynamic, static_factor, qd)
     frame_times = np.asarray(time, float) if dynamic else np.zeros(len(q))  # statics: t = 0
     if system.rotating:  # the joint rows hold in the drives' frames: qt = T^T q
-        forces = np.array(
-            [system.frames.to_frame(f, t) for f, t in zip(forces, frame_times, strict=True)]
-        )
+        forces = system.frames.to_frame(forces, frame_times)
     multipliers = np.linalg.lstsq(normal, (C @ forces.T), rcond=None)[0].T
     out = {}
     names = system.model.joint_names()
@@ -194,7 +209,7 @@ def ground_reactions(
         )
         if joint.rotation is not None:  # the slope force acts in the drive's frame
             k = system.frames.joints.index(j)
-            turn = np.array([system.frames.rotations(t)[k] for t in frame_times])
+            turn = system.frames.rotations(frame_times)[:, k]
             slope_force = np.einsum("sij,sj->si", turn, slope_force)
         moment = slope[:, 0] * slope_force[:, 1] - slope[:, 1] * slope_force[:, 0]  # r' x force
         out[names[j]] = np.c_[multipliers[:, joint_rows[:2]], moment]

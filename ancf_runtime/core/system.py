@@ -32,7 +32,8 @@ from .model import N_DOF, Formulation, Joint, Model, Point
 def _cached_path(transform_shape: tuple[int, ...], block_shape: tuple[int, ...]) -> list:
     """The contraction path einsum(optimize=True) picks for these shapes, found once."""
     transform, blocks = np.empty(transform_shape), np.empty(block_shape)
-    return np.einsum_path("bia,bij,bjc->bac", transform, blocks, transform, optimize=True)[0]
+    spec = "bia,sbij,bjc->sbac" if len(block_shape) == 4 else "bia,bij,bjc->bac"
+    return np.einsum_path(spec, transform, blocks, transform, optimize=True)[0]
 
 
 def _path(transform: np.ndarray, blocks: np.ndarray) -> list:
@@ -273,10 +274,13 @@ class System:
         """2 T' D vbar + T'' qt: the part of q'' that the turning frames make (full)."""
         return self.frames.frame_acceleration(self.D @ qbar + self.offset, self.D @ vbar, t)
 
-    def reduce(self, full_vector: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """D^T T(t)^T v: a full generalized force in the independent coordinates."""
+    def reduce(self, full_vector: np.ndarray, t: float | np.ndarray = 0.0) -> np.ndarray:
+        """D^T T(t)^T v: a full generalized force in the independent coordinates (sample rows
+        (samples, n_full) at times t: one row each)."""
         if self.frames is not None:
             full_vector = self.frames.to_frame(full_vector, t)
+        if full_vector.ndim == 2:
+            return (self.DT @ full_vector.T).T
         return self.DT @ full_vector
 
     # ------------------------------------------------------------------ matrices
@@ -343,16 +347,16 @@ class System:
         n_extra = len(self.block_dofs) - self.n_elements
         if n_extra == 0:
             return element_blocks
-        extra = moment_blocks if moment_blocks is not None else np.zeros((n_extra, N_DOF, N_DOF))
-        return np.concatenate([element_blocks, extra])
+        if moment_blocks is None:
+            moment_blocks = np.zeros((*element_blocks.shape[:-3], n_extra, N_DOF, N_DOF))
+        return np.concatenate([element_blocks, moment_blocks], axis=-3)
 
     @staticmethod
     def _reduce(blocks: np.ndarray, transform: np.ndarray | None) -> np.ndarray:
         if transform is None:
             return blocks
-        return np.einsum(
-            "bia,bij,bjc->bac", transform, blocks, transform, optimize=_path(transform, blocks)
-        )
+        spec = "bia,sbij,bjc->sbac" if blocks.ndim == 4 else "bia,bij,bjc->bac"  # 4: samples
+        return np.einsum(spec, transform, blocks, transform, optimize=_path(transform, blocks))
 
     def _reduce_blocks(self, blocks: np.ndarray) -> np.ndarray:
         return self._reduce(blocks, self._transform)
@@ -362,33 +366,48 @@ class System:
         element_blocks: np.ndarray,
         moment_blocks: np.ndarray | None = None,
         pair_blocks: np.ndarray | None = None,
-        t: float = 0.0,
+        t: float | np.ndarray = 0.0,
         right: np.ndarray | None = None,
         right_only: bool = False,
     ) -> np.ndarray:
         """Reduced storage of D^T T(t)^T (sum of blocks) T(t) D; pair_blocks: the 16 x 16
         blocks of machines between two elements (zero when None). right, right_only: the
         blocks are first multiplied by a pair factor on the right (RotatedNodes.project_blocks);
-        only with driven clamps."""
+        only with driven clamps. t an array of times: element_blocks (samples, n_elements, 8,
+        8), the storages (samples, size) of every sample at its time."""
+        samples = np.ndim(t) > 0
+        if samples:
+            element_blocks = np.broadcast_to(element_blocks, (len(t), *element_blocks.shape[-3:]))
+        lead = element_blocks.shape[:-3]
         blocks = self._pad_blocks(element_blocks, moment_blocks)
         if self.frames is not None:
             blocks = self.frames.project_blocks(blocks, self._hits, t, right, right_only)
         values = self._reduce_blocks(blocks)
         if self.pair_dofs is not None:
             if pair_blocks is None:
-                pair_blocks = np.zeros((len(self.pair_dofs), 2 * N_DOF, 2 * N_DOF))
+                pair_blocks = np.zeros((*lead, len(self.pair_dofs), 2 * N_DOF, 2 * N_DOF))
             if self.frames is not None:
                 pair_blocks = self.frames.project_blocks(
                     pair_blocks, self._pair_hits, t, right, right_only
                 )
             pairs = self._reduce(pair_blocks, self._pair_transform)
-            values = np.concatenate([values.ravel(), pairs.ravel()])
+            values = np.concatenate(
+                [values.reshape(*lead, -1), pairs.reshape(*lead, -1)], axis=-1
+            )
+        if samples:
+            return self.layout.assemble_samples(values.reshape(len(t), -1))
         return self.layout.assemble(values)
 
     def scatter(self, element_vectors: np.ndarray, dofs: np.ndarray | None = None) -> np.ndarray:
-        """Sum of element vectors into a full-coordinate vector."""
+        """Sum of element vectors into a full-coordinate vector; element vectors with a leading
+        sample axis (samples, blocks, m): one full vector per sample (samples, n_full)."""
         dofs = self.element_dofs if dofs is None else dofs
-        return np.bincount(dofs.ravel(), weights=element_vectors.ravel(), minlength=self.n_full)
+        if element_vectors.ndim == dofs.ndim:
+            return np.bincount(dofs.ravel(), weights=element_vectors.ravel(), minlength=self.n_full)
+        samples = len(element_vectors)
+        flat = (np.arange(samples)[:, None, None] * self.n_full + dofs[None]).ravel()
+        total = np.bincount(flat, weights=element_vectors.ravel(), minlength=samples * self.n_full)
+        return total.reshape(samples, self.n_full)
 
     # ------------------------------------------------------------------ forces
     def _prepare_loads(self) -> None:
