@@ -87,7 +87,9 @@ def test_reactions_of_the_reference_balance(run) -> None:
     got = reactions.ground_reactions(system, result.time, result.q, True, False, result.qd)
     forces = _reference_balance(system, result.time, result.q, result.qd)
     if system.frames is not None:
-        forces = np.array([system.frames.to_frame(f, t) for f, t in zip(forces, result.time)])
+        forces = np.array(
+            [system.frames.to_frame(f, t) for f, t in zip(forces, result.time, strict=True)]
+        )
     C, normal = reactions._joints(system)
     multipliers = np.linalg.lstsq(normal, C @ forces.T, rcond=None)[0].T
     rows = system.constraint_rows
@@ -102,19 +104,21 @@ def test_reactions_of_the_reference_balance(run) -> None:
 
 def test_motor_torque_probe_equals_the_per_sample_kernel(run) -> None:
     """The servo torque probe of all samples at once equals one kernel call per sample."""
-    name, scene, system, result = run
+    name, _, system, result = run
     if name != "two_link_arm":
         pytest.skip("a servo scene")
     motors = system.machines.motors
     servos = motors.grounded
-    got = evaluate_probe(system, Probe("s", "motor_torque", None, motor="shoulder"), result.q,
-                         result.qd, result.time)[:, 0]
+    got = evaluate_probe(
+        system, Probe("s", "motor_torque", None, motor="shoulder"), result.q, result.qd, result.time
+    )[:, 0]
     k = servos.indices.index(motors.names.index("shoulder"))
     expected = []
     for s, t in enumerate(result.time):
         angle, rate = motors._references(servos.indices, float(t), None)
-        _, state, _ = servos(result.q[s], result.qd[s], angle, rate, servos.stiffness,
-                             servos.damping, None)
+        _, state, _ = servos(
+            result.q[s], result.qd[s], angle, rate, servos.stiffness, servos.damping, None
+        )
         expected.append(state[k, 1])
     np.testing.assert_array_equal(got, expected)
 
@@ -129,7 +133,7 @@ def test_frames_at_many_times_equal_one_time_each(run) -> None:
     t, q = result.time[::7], result.q[::7]
     np.testing.assert_array_equal(frames.rotations(t), [frames.rotations(float(x)) for x in t])
     np.testing.assert_array_equal(
-        frames.to_frame(q, t), [frames.to_frame(row, float(x)) for row, x in zip(q, t)]
+        frames.to_frame(q, t), [frames.to_frame(row, float(x)) for row, x in zip(q, t, strict=True)]
     )
     storages = system.assemble_matrix(system.element_mass, t=t)
     np.testing.assert_array_equal(

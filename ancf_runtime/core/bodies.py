@@ -81,7 +81,9 @@ class Bodies:
     def _rows(self, x: np.ndarray) -> np.ndarray:
         """The bodies' element rows of a full vector, or of sample rows (samples, n_full)
         stacked sample-major (samples * bodies, 8)."""
-        return np.ascontiguousarray(x[..., self.dofs].reshape(-1, N_DOF))
+        if x.ndim == 1:
+            return np.ascontiguousarray(x[self.dofs])
+        return np.ascontiguousarray(x[:, self.dofs].reshape(-1, N_DOF))
 
     def _per_body(self, q: np.ndarray, *values: np.ndarray) -> list[np.ndarray]:
         """Per-body inputs, repeated for every sample row of q (as they are for one state)."""
@@ -91,7 +93,9 @@ class Bodies:
 
     def _full(self, rows: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Full force(s) of the bodies' rows, one per sample row of q."""
-        return self.system.scatter(rows.reshape(*q.shape[:-1], self.count, N_DOF), self.dofs)
+        if q.ndim == 2:
+            rows = rows.reshape(len(q), self.count, N_DOF)
+        return self.system.scatter(rows, self.dofs)
 
     def inertia_forces(
         self,
@@ -167,17 +171,13 @@ class Bodies:
         n = len(rows)
         force = np.empty((n, N_DOF))
         matrix = np.empty((n, N_DOF, N_DOF)) if jacobian else None
-        gx, gy = (
-            np.ascontiguousarray(
-                np.broadcast_to(np.asarray(g, float)[..., None], (*q.shape[:-1], self.count))
-            ).ravel()
-            for g in gravity
-        )
+        if q.ndim == 1:
+            gx, gy = np.full(n, gravity[0]), np.full(n, gravity[1])
+        else:  # a gravity per sample
+            gx, gy = (np.repeat(np.asarray(g, float), self.count) for g in gravity)
         self.kernels.body_gravity(
             rows,
-            *self._per_body(
-                q, self.position, self.length, self.mass, self.offset_t, self.offset_n
-            ),
+            *self._per_body(q, self.position, self.length, self.mass, self.offset_t, self.offset_n),
             gx,
             gy,
             force,

@@ -50,12 +50,16 @@ class MaterialDamping:
         self.bending_time = np.ascontiguousarray(times[:, 1])
         damped = np.flatnonzero(times.any(axis=1))
         self.groups = []  # (damping kernel module, its damped elements) per formulation
+        self.sections = []  # the section inputs of each group's elements, as the kernel takes
         for group in system.groups:
             k = np.intersect1d(group.elements, damped)
             if len(k):
                 f = group.formulation
                 module = kernels.load_damping(f.axial, f.bending, f.quadrature, backend)
+                sections = (system.length, system.youngs_modulus, system.area)
+                sections += (system.second_moment, self.axial_time, self.bending_time)
                 self.groups.append((module, k))
+                self.sections.append([x[k] for x in sections])
         self.mass_damping = float(model.mass_damping)
 
     @property
@@ -76,29 +80,26 @@ class MaterialDamping:
         if coefficients is not None:
             c_v, c_q = coefficients
             blocks = (c_v * self.mass_damping) * system.element_mass
-        for module, k in self.groups:
+        for (module, k), sections in zip(self.groups, self.sections, strict=True):
             dofs = system.element_dofs[k]
-            rows = [np.ascontiguousarray(x[..., dofs].reshape(-1, 8)) for x in (q, v)]
+            if samples:
+                rows = [np.ascontiguousarray(x[:, dofs].reshape(-1, 8)) for x in (q, v)]
+            else:
+                rows = [np.ascontiguousarray(q[dofs]), np.ascontiguousarray(v[dofs])]
             force = np.empty((len(rows[0]), 8))
             damping = stiffness = None
             if coefficients is not None:
                 damping, stiffness = np.empty((len(k), 8, 8)), np.empty((len(k), 8, 8))
-            inputs = (
-                system.length,
-                system.youngs_modulus,
-                system.area,
-                system.second_moment,
-                self.axial_time,
-                self.bending_time,
-            )
+            if samples:
+                sections = [np.tile(x, samples[0]) for x in sections]
             module.damping_force(
                 *rows,
-                *(np.tile(x[k], samples[0]) if samples else x[k] for x in inputs),
+                *sections,
                 force,
                 damping,
                 stiffness,
             )
-            total += system.scatter(force.reshape(*samples, len(k), 8), dofs)
+            total += system.scatter(force.reshape(*samples, len(k), 8) if samples else force, dofs)
             if coefficients is not None:
                 blocks[k] += c_v * damping + c_q * stiffness
         return total, blocks

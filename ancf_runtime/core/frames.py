@@ -62,26 +62,30 @@ class RotatedNodes:
     def _matrices(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """R(theta), T' T^T and T'' T^T of angles (..., k, 3) [theta, theta', theta''],
         shaped (..., k, 2, 2)."""
-        theta, rate, acceleration = np.moveaxis(angles, -1, 0)
+        theta, rate, acceleration = angles[..., 0], angles[..., 1], angles[..., 2]
         c, s = np.cos(theta), np.sin(theta)
-        rotations = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+        rotations = np.empty((*theta.shape, 2, 2))
+        rotations[..., 0, 0], rotations[..., 0, 1] = c, -s
+        rotations[..., 1, 0], rotations[..., 1, 1] = s, c
         first = rate[..., None, None] * QUARTER_TURN
-        second = acceleration[..., None, None] * QUARTER_TURN - (rate**2)[..., None, None] * np.eye(2)
+        second = acceleration[..., None, None] * QUARTER_TURN - (rate**2)[..., None, None] * np.eye(
+            2
+        )
         return rotations, first, second
 
     def _at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(angles, rotations, T' T^T, T'' T^T) at a time t, or at every time of an array
         (then with a leading sample axis); the last few kept."""
-        key = float(t) if np.ndim(t) == 0 else ("samples", np.asarray(t, float).tobytes())
+        array = isinstance(t, np.ndarray) and t.ndim > 0
+        key = ("samples", t.astype(float).tobytes()) if array else t
         cached = self._cache.get(key)
         if cached is None:
-            times = np.atleast_1d(np.asarray(t, float))
-            angles = np.array(
-                [[profile.evaluate(float(x)) for profile in self.profiles] for x in times],
-                dtype=float,
-            ).reshape(len(times), len(self.profiles), 3)
-            if np.ndim(t) == 0:
-                angles = angles[0]
+            if array:
+                angles = np.array(
+                    [[p.evaluate(float(x)) for p in self.profiles] for x in t], dtype=float
+                ).reshape(len(t), len(self.profiles), 3)
+            else:
+                angles = np.array([p.evaluate(t) for p in self.profiles], dtype=float)
             if len(self._cache) > 8:
                 self._cache.clear()
             cached = self._cache[key] = (angles, *self._matrices(angles))
@@ -157,7 +161,7 @@ class RotatedNodes:
         """
         if len(hits) == 0 and not right_only:
             return blocks
-        if np.ndim(t) == 0:
+        if not isinstance(t, np.ndarray) or t.ndim == 0:
             return self._project(blocks, hits, self.rotations(t)[hits.node], right, right_only)
         samples, (n_blocks, m) = len(t), blocks.shape[-3:-1]
         stack = np.broadcast_to(blocks, (samples, n_blocks, m, m)).reshape(-1, m, m)

@@ -95,7 +95,8 @@ class Machines:
             if jacobian:
                 blocks -= matrix
         gravity = system.model.gravity
-        if self.bodies is not None and gravity != (0.0, 0.0) and np.any(gravity_factor != 0.0):
+        weighs = np.any(gravity_factor) if np.ndim(gravity_factor) else gravity_factor != 0.0
+        if self.bodies is not None and gravity != (0.0, 0.0) and weighs:
             g = (gravity_factor * gravity[0], gravity_factor * gravity[1])
             force, matrix = self.bodies.gravity_forces(q, g, jacobian)
             total -= force

@@ -86,6 +86,13 @@ class Motor:
         return load_factor * profile.settled, 0.0
 
 
+def _per_sample(samples: int, *values: np.ndarray) -> list[np.ndarray]:
+    """Per-servo values (count,) or (samples, count), as one row per sample and servo."""
+    return [
+        np.ascontiguousarray(np.broadcast_to(x, (samples, x.shape[-1]))).ravel() for x in values
+    ]
+
+
 class _Servos:
     """The servos of one kind (between two points, or on the ground), batched for one kernel call."""
 
@@ -114,21 +121,16 @@ class _Servos:
         """(force rows (count, size), [psi, torque] rows, matrix rows or None); sample rows of
         (q, v) with references (samples, count): rows (samples * count, ...), sample-major."""
         count, size = len(self.indices), N_DOF * self.points
-        lead = q.shape[:-1]  # () for one state, (samples,) for sample rows
-
-        def per_servo(x):
-            if not lead:
-                return x
-            return np.ascontiguousarray(np.broadcast_to(x, (*lead, count))).ravel()
-
         arguments = []
         for p in range(self.points):
-            arguments += [
-                np.ascontiguousarray(q[..., self.dofs[p]].reshape(-1, N_DOF)),
-                np.ascontiguousarray(v[..., self.dofs[p]].reshape(-1, N_DOF)),
-                per_servo(self.position[p]),
-                per_servo(self.length[p]),
-            ]
+            dofs = self.dofs[p]
+            if q.ndim == 1:  # one state: the arrays as they are
+                arguments += [q[dofs], v[dofs], self.position[p], self.length[p]]
+            else:
+                e, ed = (np.ascontiguousarray(x[:, dofs].reshape(-1, N_DOF)) for x in (q, v))
+                arguments += [e, ed, *_per_sample(len(q), self.position[p], self.length[p])]
+        if q.ndim == 2:
+            stiffness, damping, angle, rate = _per_sample(len(q), stiffness, damping, angle, rate)
         rows = len(arguments[0])
         force, state = np.zeros((rows, size)), np.zeros((rows, 2))
         matrices = (None, None)
@@ -136,10 +138,10 @@ class _Servos:
             matrices = (np.zeros((count, size, size)), np.zeros((count, size, size)))
         self.kernel(
             *arguments,
-            per_servo(stiffness),
-            per_servo(damping),
-            per_servo(self.reference + angle),
-            per_servo(rate),
+            stiffness,
+            damping,
+            self.reference + angle if q.ndim == 1 else np.tile(self.reference, len(q)) + angle,
+            rate,
             force,
             state,
             *matrices,
@@ -199,7 +201,7 @@ class Motors:
     def _references(self, indices, t, load_factor) -> tuple[np.ndarray, np.ndarray]:
         """(values, rates) of the motors' profiles, (count,) each; at an array of times t (and
         load factors, or None) (samples, count) each."""
-        if np.ndim(t) == 0:
+        if not isinstance(t, np.ndarray) or t.ndim == 0:
             values = [self.motors[i].reference(t, load_factor) for i in indices]
             return np.array([v for v, _ in values]), np.array([r for _, r in values])
         factors = [None] * len(t) if load_factor is None else np.asarray(load_factor, float)
@@ -272,7 +274,9 @@ class Motors:
                 stiffness, damping = np.zeros_like(rate), servos.damping
             force, _, matrix = servos(q, v, angle, rate, stiffness, damping, coefficients)
             dofs = np.concatenate(servos.dofs, axis=1)
-            total += self.system.scatter(force.reshape(*q.shape[:-1], *dofs.shape), dofs)
+            if q.ndim == 2:  # sample rows: a force row per sample
+                force = force.reshape(len(q), *dofs.shape)
+            total += self.system.scatter(force, dofs)
             if matrix is None:
                 continue
             if servos is self.pairs:

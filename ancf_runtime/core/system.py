@@ -375,7 +375,7 @@ class System:
         blocks are first multiplied by a pair factor on the right (RotatedNodes.project_blocks);
         only with driven clamps. t an array of times: element_blocks (samples, n_elements, 8,
         8), the storages (samples, size) of every sample at its time."""
-        samples = np.ndim(t) > 0
+        samples = isinstance(t, np.ndarray) and t.ndim > 0
         if samples:
             element_blocks = np.broadcast_to(element_blocks, (len(t), *element_blocks.shape[-3:]))
         lead = element_blocks.shape[:-3]
@@ -391,9 +391,7 @@ class System:
                     pair_blocks, self._pair_hits, t, right, right_only
                 )
             pairs = self._reduce(pair_blocks, self._pair_transform)
-            values = np.concatenate(
-                [values.reshape(*lead, -1), pairs.reshape(*lead, -1)], axis=-1
-            )
+            values = np.concatenate([values.reshape(*lead, -1), pairs.reshape(*lead, -1)], axis=-1)
         if samples:
             return self.layout.assemble_samples(values.reshape(len(t), -1))
         return self.layout.assemble(values)
