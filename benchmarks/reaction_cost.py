@@ -27,6 +27,9 @@ import tempfile
 import time
 from pathlib import Path
 
+if not __package__ and "--json" not in sys.argv:  # run as a file: the repository root on the
+    sys.path[0] = str(Path(__file__).resolve().parent.parent)  # path (a --json run: the tree's)
+
 SCENE_KEYS = ("flexible_slider_crank", "two_link_arm", "spin_up_beam", "cantilever_rollup")
 PARTS = ("build_result", "ground_reactions", "analyse", "wall_time")
 RESULTS = Path(__file__).resolve().parent / "results" / "reaction_cost.md"

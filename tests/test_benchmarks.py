@@ -20,6 +20,7 @@ COMMANDS = [
     "formulations",
     "hard_cases",
     "rk4_step_cost",
+    "reaction_cost",
 ]
 
 
