@@ -15,7 +15,7 @@ import pytest
 
 from ancf_runtime import run_dynamic
 from ancf_runtime.core.initial_state import InitialState
-from ancf_runtime.core.results import SolverStats
+from ancf_runtime.core.results import Result, SolverStats
 from ancf_runtime.solvers.dynamics import takeover
 from ancf_runtime.solvers.dynamics.driver import Trajectory
 from ancf_runtime.solvers.failures import failure_message
@@ -59,6 +59,11 @@ def test_a_folded_soft_pendulum_completes_where_generalized_alpha_stalls(engine:
     assert drift <= 1e-3
     # the state stays a beam: no stored sample is blown up
     assert np.max(np.abs(result.q)) < 10.0
+    # result.npz and summary.json keep the windows and the count
+    again = Result.from_arrays(result.arrays(), result.metadata(), "numpy")
+    assert np.array_equal(again.extra["takeovers"], result.extra["takeovers"])
+    assert again.stats.takeovers == 1
+    assert result.quantities()["takeovers"].unit == "s"
 
 
 def test_without_a_takeover_the_same_run_stalls_at_the_smallest_step(monkeypatch) -> None:

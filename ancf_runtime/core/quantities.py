@@ -82,6 +82,12 @@ NAMES: dict[str, Quantity] = {
         "-",
         ("mode", "coordinate"),
     ),
+    "takeovers": Quantity(
+        "dynamic: [from, to] of each window where the energy-conserving scheme took over from "
+        "generalized-alpha (a beam folding)",
+        "s",
+        ("window", "from, to"),
+    ),
     "modal_state": Quantity(
         "floating frame: [angle, modal amplitudes]", "rad, m", (SAMPLE, "state")
     ),

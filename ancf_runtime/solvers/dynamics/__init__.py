@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
+
 from ...core.initial_state import InitialState
 from ...core.probes import Probe, checked_probes
 from ...core.results import Result, warn_if_failed
@@ -49,7 +51,7 @@ def _integrate(
     trajectory, stats = run(options, start)
     trajectory, stats, windows = through_folds(system, options, trajectory, stats, run)
     if windows:
-        extra["takeovers"] = [list(window) for window in windows]
+        extra["takeovers"] = np.array(windows)  # (windows, 2): from, to (s)
     return trajectory_result(system, options, trajectory, stats, probes, extra)
 
 
