@@ -1,9 +1,10 @@
 """The energy-conserving scheme takes over where generalized-alpha stalls in a fold.
 
-tests/data/berzeri32_fold.npz is the state of the 32-element Berzeri-Shabana pendulum
-(scenes/berzeri_pendulum.toml, green-lagrange + exact) at t = 11.254 s of a run with the
-defaults in the C engine: its tip element is folded (|r'| = 0.02 inside). Generalized-alpha
-started there with the defaults finds no acceptable step down to the smallest one.
+tests/data/berzeri32_fold.npz (t, q, qd of one sample, as a result.npz stores them) is the state
+of the 32-element Berzeri-Shabana pendulum (scenes/berzeri_pendulum.toml, green-lagrange +
+exact) at t = 11.254 s of a run with the defaults in the C engine (commit cc617de): its tip
+element is folded (|r'| = 0.02 inside). Generalized-alpha started there with the defaults finds
+no acceptable step down to the smallest one.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 
 from ancf_runtime import run_dynamic
+from ancf_runtime.app import cli
 from ancf_runtime.core.initial_state import InitialState
 from ancf_runtime.core.results import Result, SolverStats
 from ancf_runtime.solvers.dynamics import takeover
@@ -23,12 +25,12 @@ from ancf_runtime.solvers.settings import DynamicOptions
 from benchmarks import cases
 
 FOLD = Path(__file__).parent / "data" / "berzeri32_fold.npz"
+SCENES = Path(__file__).parent.parent / "scenes"
 WINDOW = 0.1  # s of simulated time after the fold state
 
 
 def fold_start() -> InitialState:
-    with np.load(FOLD) as data:
-        return InitialState(data["q"], data["qd"], float(data["t"]))
+    return InitialState.from_result(FOLD)  # stored as a one-sample result.npz
 
 
 def energy_numbers(result) -> tuple[float, float]:
@@ -217,3 +219,16 @@ def test_a_run_out_of_steps_after_a_takeover_fails_and_says_so() -> None:
     assert trajectory.status == "failed"
     assert "max_steps = 150" in trajectory.message and "t = 0.052 s" in trajectory.message
     assert trajectory.times[-1] == pytest.approx(0.052)
+
+
+def test_the_cli_says_where_the_energy_conserving_scheme_took_over(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "out"
+    settings = ["beams.arm.elements=32", f"initial.from={FOLD}", "solver.end_time=11.31"]
+    arguments = ["run", str(SCENES / "berzeri_pendulum.toml"), "--no-plots", "--out", str(out)]
+    code = cli.main([*arguments, *(a for s in settings for a in ("--set", s))])
+    printed = capsys.readouterr().out
+    assert code == 0, printed
+    assert "ancf: note: generalized-alpha found no acceptable step 1 time(s)" in printed
+    assert "took over for 0.05 s in all (first from t = 11.254 to 11.304 s)" in printed
+    with np.load(out / "result.npz") as data:
+        assert np.allclose(data["takeovers"], [[11.254, 11.304]])

@@ -227,7 +227,11 @@ def _report(scene: Scene, result: Result, seconds: float, folder: Path, files: l
     where = f"{len(files) - len(series)} files in {folder}"
     if series:
         where += f", the ParaView series in {folder / VTK_FOLDER / 'result.pvd'}"
-    return f"ancf: {scene.analysis} ({result.method}) ok: {what}{note} in {seconds:.3g} s; {where}"
+    report = (
+        f"ancf: {scene.analysis} ({result.method}) ok: {what}{note} in {seconds:.3g} s; {where}"
+    )
+    solver_note = result.extra.get("note")  # what happened on the way (e.g. a takeover)
+    return f"{report}\nancf: note: {solver_note}" if solver_note else report
 
 
 # ---------------------------------------------------------------------------- check
