@@ -43,8 +43,9 @@ class Trajectory:
     status: str = "ok"
     message: str = ""
     note: str = ""
-    #: a run that found no acceptable step down to the smallest one: the reason code of the
-    #: last rejection ("energy_gain": the monitor's bound on a step's energy gain), else ""
+    #: a run that found no acceptable step down to the smallest one: the kind of the last
+    #: rejection, else "". "energy_gain" (the monitor's bound on a step's energy gain, which
+    #: takeover.py continues) in both engines; the other kinds are each engine's own codes
     stalled_on: str = ""
 
     def store(
