@@ -9,6 +9,8 @@ shipped machine scenes: the slider crank (a driven clamp and a point mass), the 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 import scipy.sparse as sps
@@ -62,12 +64,17 @@ def _reference_balance(system, time, q, qd) -> np.ndarray:
     return out
 
 
-@pytest.fixture(scope="module", params=list(SCENES))
-def run(request):
-    scene, system = cases.scene_system(request.param, *SCENES[request.param])
+@functools.cache
+def _run(name: str):
+    scene, system = cases.scene_system(name, *SCENES[name])
     result = analyse(scene, system)
     assert result.ok and len(result.time) > 50
-    return request.param, scene, system, result
+    return name, scene, system, result
+
+
+@pytest.fixture(params=list(SCENES))
+def run(request):
+    return _run(request.param)
 
 
 def test_balance_equals_the_per_sample_formula(run) -> None:
@@ -102,11 +109,9 @@ def test_reactions_of_the_reference_balance(run) -> None:
         assert np.abs(got[name][:, :2] - multipliers[:, first]).max() <= 1e-12 * scale
 
 
-def test_motor_torque_probe_equals_the_per_sample_kernel(run) -> None:
+def test_motor_torque_probe_equals_the_per_sample_kernel() -> None:
     """The servo torque probe of all samples at once equals one kernel call per sample."""
-    name, _, system, result = run
-    if name != "two_link_arm":
-        pytest.skip("a servo scene")
+    _, _, system, result = _run("two_link_arm")
     motors = system.machines.motors
     servos = motors.grounded
     got = evaluate_probe(
@@ -123,13 +128,12 @@ def test_motor_torque_probe_equals_the_per_sample_kernel(run) -> None:
     np.testing.assert_array_equal(got, expected)
 
 
-def test_frames_at_many_times_equal_one_time_each(run) -> None:
+@pytest.mark.parametrize("name", ["flexible_slider_crank", "spin_up_beam"])
+def test_frames_at_many_times_equal_one_time_each(name: str) -> None:
     """Rotations, to_frame and the projected mass at an array of times equal the per-time
     calls exactly (the same arithmetic, batched)."""
-    _, _, system, result = run
+    _, _, system, result = _run(name)
     frames = system.frames
-    if frames is None:
-        pytest.skip("a driven clamp scene")
     t, q = result.time[::7], result.q[::7]
     np.testing.assert_array_equal(frames.rotations(t), [frames.rotations(float(x)) for x in t])
     np.testing.assert_array_equal(
