@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sps
 
+from ancf_runtime import Load, System
 from ancf_runtime.app.pipeline import analyse
 from ancf_runtime.core import reactions
 from ancf_runtime.core.linalg import MatrixLayout
@@ -163,3 +164,21 @@ def test_solve_samples_solves_every_sample(kind) -> None:
     for s in range(samples):
         dense = layout.to_sparse(storages[s]).toarray()
         np.testing.assert_allclose(dense @ x[s], rhs[s], rtol=0, atol=1e-12)
+
+
+def test_moment_loads_of_all_samples_equal_one_call_each() -> None:
+    """The roll-up's tip moment, with a point force beside it, over all samples of a static
+    run: applied_force of all the sample rows equals applied_force state by state."""
+    scene, _ = cases.scene_system("cantilever_rollup", "solver.load_steps=6")
+    moment = scene.model.loads[0]
+    scene.model.loads.append(Load("force", moment.at, (0.0, -1.0)))
+    system = System(scene.model)
+    result = analyse(scene, system)
+    assert result.ok and len(result.time) == 7
+    factors = np.array([system.static_factors(t) for t in result.time])
+    got = system.applied_force(result.q, factors, False, 0.0)[0]
+    expected = [
+        system.applied_force(q, f, False, 0.0)[0] for q, f in zip(result.q, factors, strict=True)
+    ]
+    np.testing.assert_array_equal(got, expected)
+    assert np.abs(got).max() > 1e3  # the moment's couple on the tip element

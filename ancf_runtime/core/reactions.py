@@ -55,9 +55,8 @@ def balance(
     gravity_factor = time if static_factor else np.ones(ns)
     if system.model.gravity != (0.0, 0.0):
         balance -= gravity_factor[:, None] * system.gravity_force[None, :]
-    if system.moment_loads:  # moments depend on q: one call per sample (forces included)
-        for i in range(ns):
-            balance[i] -= system.applied_force(q[i], factors[i], False, 0.0)[0]
+    if system.moment_loads:  # moments depend on q (point forces included)
+        balance -= system.applied_force(q, factors, False, 0.0)[0]
     else:
         force_columns = [k for k, ld in enumerate(system.model.loads) if ld.type == "force"]
         for (_, vector), k in zip(system.point_forces, force_columns, strict=True):

@@ -463,36 +463,49 @@ class System:
     def applied_force(
         self, q: np.ndarray, factors: np.ndarray, jacobian: bool, gravity_factor: float = 1.0
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """Full external generalized force (gravity, point forces, moments) and moment Jacobians."""
+        """Full external generalized force (gravity, point forces, moments) and moment
+        Jacobians; sample rows of q with factors (samples, loads) and a gravity factor (or one
+        per sample) give a force per sample (no Jacobians)."""
+        samples = len(q) if q.ndim == 2 else 0
+        per_load = factors.T if samples else factors  # a factor per load (one per sample)
+        if samples:
+            gravity_factor = np.asarray(gravity_factor, float)[..., None]
         total = (
             gravity_factor * self.gravity_force
             if self.model.gravity != (0.0, 0.0)
             else np.zeros(self.n_full)
         )
+        if samples:
+            total = total + np.zeros((samples, self.n_full))
         force_factors = [
-            f for ld, f in zip(self.model.loads, factors, strict=True) if ld.type == "force"
+            f for ld, f in zip(self.model.loads, per_load, strict=True) if ld.type == "force"
         ]
         for (_, vector), factor in zip(self.point_forces, force_factors, strict=True):
-            total = total + factor * vector
+            total = total + (factor[:, None] if samples else factor) * vector
         moment_jacobians = None
         if self.moment_loads:
             moment_factors = np.array(
-                [f for ld, f in zip(self.model.loads, factors, strict=True) if ld.type == "moment"]
-            )
-            e = np.ascontiguousarray(q[self.element_dofs[self._moment_elements]])
-            out = np.zeros((len(self.moment_loads), N_DOF))
-            moment_jacobians = (
-                np.zeros((len(self.moment_loads), N_DOF, N_DOF)) if jacobian else None
-            )
+                [f for ld, f in zip(self.model.loads, per_load, strict=True) if ld.type == "moment"]
+            )  # (moments,) or (moments, samples)
+            dofs = self.element_dofs[self._moment_elements]
+            e = q[dofs] if not samples else q[:, dofs].reshape(-1, N_DOF)
+            e = np.ascontiguousarray(e)
+            out = np.zeros((len(e), N_DOF))
+            moment_jacobians = np.zeros((len(e), N_DOF, N_DOF)) if jacobian else None
+            positions, lengths = self._moment_positions, self.length[self._moment_elements]
+            if samples:
+                positions, lengths = np.tile(positions, samples), np.tile(lengths, samples)
             self.common.point_moment(
                 e,
-                self._moment_positions,
-                self.length[self._moment_elements],
-                self._moment_values * moment_factors,
+                positions,
+                lengths,
+                (self._moment_values * moment_factors.T).ravel(),
                 out,
                 moment_jacobians,
             )
-            total = total + self.scatter(out, self.element_dofs[self._moment_elements])
+            total = total + self.scatter(
+                out.reshape(samples, *dofs.shape) if samples else out, dofs
+            )
         return total, moment_jacobians
 
     def residual(
