@@ -154,9 +154,12 @@ class Machines:
         (samples, n_elements, 8, 8) of sample rows."""
         if self.bodies is None:
             return None
-        blocks = np.zeros((*q.shape[:-1], self.system.n_elements, N_DOF, N_DOF))
-        where = (slice(None),) * (q.ndim - 1) + (self.bodies.elements,)
-        np.add.at(blocks, where, self.bodies.mass_blocks(q))
+        if q.ndim == 1:
+            blocks = self._blocks()
+            np.add.at(blocks, self.bodies.elements, self.bodies.mass_blocks(q))
+            return blocks
+        blocks = np.zeros((len(q), self.system.n_elements, N_DOF, N_DOF))
+        np.add.at(blocks, (slice(None), self.bodies.elements), self.bodies.mass_blocks(q))
         return blocks
 
     def body_energies(self, q: np.ndarray, v: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
