@@ -98,11 +98,11 @@ def test_with_error_control_a_fresh_newton_step_stops_at_a_fraction_of_the_local
     paper_pendulum, monkeypatch
 ) -> None:
     """4-element pendulum, generalized-alpha with error_tolerance 1e-3 (h <= 4 ms, 1 s): a fresh
-    iteration whose error left (its increment, or rate / (1 - rate) times it after a fresh
+    iteration whose error left (its increment, or rate^2 / (1 - rate) times it after a fresh
     iteration before) is below NEWTON_ERROR_FRACTION x error_tolerance, per coordinate against
     error_scale, ends the solve. Full Newton then needs fewer iterations for the same answer:
-    the error a quadratic step leaves is far below the step's own local error. Measured: 535
-    instead of 816 iterations, tips within 1.6e-7 m (the run's tip error is 1.5e-3 m). The C
+    the error a quadratic step leaves is far below the step's own local error. Measured: 504
+    instead of 816 iterations, tips within 3.6e-7 m (the run's tip error is 1.5e-3 m). The C
     engine takes the same decisions: same iteration counts, tips within 1.3e-13 m. Without
     error control nothing changes."""
     system, arm = paper_pendulum
@@ -160,6 +160,60 @@ def test_the_error_target_shrinks_with_the_step_as_h_squared(paper_pendulum) -> 
     assert newton._within_error_target(increment, size, None, 1e-3)
     assert newton._within_error_target(increment, size, None, 0.75e-3)  # 0.5 <= 0.5625
     assert not newton._within_error_target(increment, size, None, 0.5e-3)  # 0.5 > 0.25
-    # after a fresh iteration with an increment 4x larger: rate 1/4, error left 1/3 of it
-    assert newton._within_error_target(3 * increment, 3 * size, 12 * size, 1e-3)
-    assert not newton._within_error_target(3 * increment, 3 * size, 4 * size, 1e-3)
+    # after a fresh iteration with an increment 4x larger: rate 1/4, error left (quadratic
+    # convergence) rate^2 / (1 - rate) = 1/12 of it: 6 x 1/12 = 0.5 of the target (the linear
+    # estimate rate / (1 - rate) = 1/3 said 2 and iterated once more)
+    assert newton._within_error_target(12 * increment, 12 * size, 48 * size, 1e-3)
+    assert not newton._within_error_target(36 * increment, 36 * size, 144 * size, 1e-3)
+    assert not newton._within_error_target(3 * increment, 3 * size, 4 * size, 1e-3)  # 3.4
+
+
+def _linear_error_left(self, increment, size, previous_fresh, h) -> bool:
+    """The rule before: Hairer's linear rate / (1 - rate) after a fresh iteration."""
+    from ancf_runtime.solvers.dynamics.problem import error_norm
+
+    if self.error_target <= 0.0:
+        return False
+    left = 1.0
+    if previous_fresh is not None:
+        rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
+        left = rate / (1.0 - rate) if rate < 1.0 else math.inf
+    ratio = h / self.options.time_step
+    weighted = error_norm(increment, self.problem.error_scale, 1.0)
+    return left * weighted <= self.error_target * (ratio * ratio)
+
+
+def _controlled_1e4(system, arm, engine: str):
+    options = DynamicOptions(
+        time_step=4e-3, end_time=1.0, error_tolerance=1e-4, newton="full", every=5, engine=engine
+    )
+    result = run_dynamic(system, options, (Probe("tip", "position", arm.end_point),))
+    assert result.ok, result.message
+    return result, np.asarray(result.probes["tip"])
+
+
+@needs_compiler
+def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
+    paper_pendulum, monkeypatch
+) -> None:
+    """4-element pendulum, generalized-alpha, error_tolerance 1e-4 (h <= 4 ms, 1 s): after two
+    fresh iterations full Newton's error left is rate^2 / (1 - rate) times the last increment
+    (e_k+1 = K e_k^2 with K from the two increments), not Hairer's linear rate / (1 - rate) of
+    a kept factorization. The same 317 steps take 754 instead of 816 iterations (1038 without
+    the error target); the tip stays within 3.4e-6 m of the run without the target (its tip
+    error against h = 10 us is 5.1e-4 m). The C engine takes the same decisions: the same
+    iteration counts, tips within 1e-11 m."""
+    system, arm = paper_pendulum
+    quadratic, tip = _controlled_1e4(system, arm, "python")
+    c, tip_c = _controlled_1e4(system, arm, "c")
+    monkeypatch.setattr(stepper_module.Newton, "_within_error_target", _linear_error_left)
+    linear, _ = _controlled_1e4(system, arm, "python")
+    monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
+    untargeted, tip_untargeted = _controlled_1e4(system, arm, "python")
+    assert quadratic.stats.steps == linear.stats.steps == untargeted.stats.steps == 317
+    assert quadratic.stats.newton_iterations == 754
+    assert linear.stats.newton_iterations == 816
+    assert untargeted.stats.newton_iterations == 1038
+    assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-5
+    assert c.stats.newton_iterations == quadratic.stats.newton_iterations
+    assert float(np.max(np.abs(tip_c - tip))) < 1e-10

@@ -31,8 +31,9 @@ static int reject(Stepper *s, int reason, int64_t detail)
 /* Newton on q1 (stepper.Newton) */
 
 /* A fresh iteration's error left within Newton's error target (error control), per
- * coordinate against error_scale: the increment after a first fresh iteration, rate / (1 -
- * rate) times it after a fresh one before (previous_fresh >= 0), against a target that shrinks
+ * coordinate against error_scale: the increment after a first fresh iteration, rate^2 / (1 -
+ * rate) times it after a fresh one before (previous_fresh >= 0; quadratic convergence), against
+ * a target that shrinks
  * as (h / time_step)^2 (stepper.Newton._within_error_target); 0 without a target. */
 static int within_error_target(const Stepper *s, const double *increment, double size,
                                double previous_fresh, double h)
@@ -44,7 +45,7 @@ static int within_error_target(const Stepper *s, const double *increment, double
     double left = 1.0;
     if (previous_fresh >= 0.0) {
         const double rate = previous_fresh > 0.0 ? size / previous_fresh : INFINITY;
-        left = rate < 1.0 ? rate / (1.0 - rate) : INFINITY;
+        left = rate < 1.0 ? rate * rate / (1.0 - rate) : INFINITY;
     }
     double largest = 0.0;
     for (int64_t i = 0; i < s->n; ++i) {

@@ -169,7 +169,8 @@ class Newton:
     error_scale, is below error_target = NEWTON_ERROR_FRACTION x error_tolerance, shrunk by
     (h / time_step)^2 below the largest step (:meth:`_within_error_target`): its increment
     after a first fresh iteration (a fresh Jacobian converges quadratically, so the error left
-    is far below it), rate / (1 - rate) times it after a fresh one. The iterations that would
+    is far below it), rate^2 / (1 - rate) times it after a fresh one (quadratic convergence,
+    e_k+1 = K e_k^2 with K measured by the two increments). The iterations that would
     polish q1 below the step's own truncation error are saved. A kept
     factorization keeps its own test: it converges only linearly, and the error it would leave
     at the same target sits in the stiff axial modes (measured: the 4-element pendulum's tip
@@ -295,8 +296,13 @@ class Newton:
     ) -> bool:
         """A fresh iteration's error left within the error target, per coordinate against
         error_scale: the increment itself after a first fresh iteration (quadratic convergence
-        leaves far less), Hairer's rate / (1 - rate) times it after a fresh one before; False
-        without an error target. The target shrinks as (h / time_step)^2: an error e of q1 is
+        leaves far less), rate^2 / (1 - rate) times it after a fresh one before, rate = this
+        increment / that one: fresh Jacobians converge quadratically, e_k+1 = K e_k^2, so with
+        K = rate / |dq_k-1| the error after this increment is rate^2 |dq_k| (Hairer's linear
+        rate / (1 - rate) is a kept factorization's; here it cost a third iteration in 47 % of
+        the steps of the 4-element pendulum at error_tolerance 1e-4, measured: 1559 instead of
+        1299 iterations over 2 s, tip error 1.17e-3 and 1.21e-3 m); False without an error
+        target. The target shrinks as (h / time_step)^2: an error e of q1 is
         an error of about 2 e / h in v1 and e / (beta h^2) in the acceleration, so below the
         largest step a fixed target would feed energy into the motion (measured: the chain of
         three soft beams gained 0.9 J per step at h = 2e-10 s and failed at t = 7.25 s)."""
@@ -305,7 +311,7 @@ class Newton:
         left = 1.0
         if previous_fresh is not None:
             rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
-            left = rate / (1.0 - rate) if rate < 1.0 else math.inf
+            left = rate * rate / (1.0 - rate) if rate < 1.0 else math.inf
         weighted = error_norm(increment, self.problem.error_scale, 1.0)
         ratio = h / self.options.time_step
         return left * weighted <= self.error_target * (ratio * ratio)
