@@ -89,8 +89,12 @@ class Packer:
         return len(self.records) - 1
 
     def profiles(self) -> np.ndarray:
-        """The profiles array: the records, then the tables' points."""
+        """The profiles array: the records, then the tables' points (one empty record
+        without any: the same array without the array operations, about 0.08 ms of a fresh
+        System's first run)."""
         fields = self.layout["profile"]
+        if not self.records and not self.tables:
+            return np.zeros(len(fields))
         records = np.array(self.records or [np.zeros(len(fields))])
         start = records.size
         table = records[:, fields.index("kind")] == self.layout["profile_kinds"].index("table")

@@ -36,6 +36,8 @@ def extra_rows(system: System) -> np.ndarray:
     input of its force kernel, in signature order (stepper_model.h)."""
     group = system.groups[0]
     names = extra_input_names(group.module.elastic_force)
+    if not names:  # the shipped formulations: the same empty rows without the stacking
+        return np.zeros((system.n_elements, 0))
     columns = [group.inputs[name].reshape(system.n_elements, -1) for name in names]
     return np.ascontiguousarray(np.hstack([np.zeros((system.n_elements, 0)), *columns]))
 
