@@ -200,14 +200,14 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     fresh iterations full Newton's error left is rate^2 / (1 - rate) times the last increment
     (e_k+1 = K e_k^2 with K from the two increments), not Hairer's linear rate / (1 - rate) of
     a kept factorization. The same 317 steps take 754 instead of 816 iterations (1038 without
-    the error target); the tip stays within 3.4e-6 m of the run without the target (its tip
-    error against h = 10 us is 5.1e-4 m). The C engine takes the same decisions: the same
+    the error target); the tip stays within 3.4e-6 m of the runs without the target and with
+    the linear rule (its tip error against h = 10 us is 5.1e-4 m). The C engine takes the same decisions: the same
     iteration counts, tips within 1e-11 m."""
     system, arm = paper_pendulum
     quadratic, tip = _controlled_1e4(system, arm, "python")
     c, tip_c = _controlled_1e4(system, arm, "c")
     monkeypatch.setattr(stepper_module.Newton, "_within_error_target", _linear_error_left)
-    linear, _ = _controlled_1e4(system, arm, "python")
+    linear, tip_linear = _controlled_1e4(system, arm, "python")
     monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
     untargeted, tip_untargeted = _controlled_1e4(system, arm, "python")
     assert quadratic.stats.steps == linear.stats.steps == untargeted.stats.steps == 317
@@ -215,5 +215,6 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     assert linear.stats.newton_iterations == 816
     assert untargeted.stats.newton_iterations == 1038
     assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-5
+    assert float(np.max(np.abs(tip - tip_linear))) < 1e-5
     assert c.stats.newton_iterations == quadratic.stats.newton_iterations
     assert float(np.max(np.abs(tip_c - tip))) < 1e-10
