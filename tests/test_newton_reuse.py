@@ -157,18 +157,21 @@ def test_the_error_target_shrinks_with_the_step_as_h_squared(paper_pendulum) -> 
     target = newton.error_target  # 1e-5 of error_scale
     increment = 0.5 * target * problem.error_scale  # half the target, in every coordinate
     size = float(np.max(np.abs(increment)))
-    assert newton._within_error_target(increment, size, None, 1e-3)
-    assert newton._within_error_target(increment, size, None, 0.75e-3)  # 0.5 <= 0.5625
-    assert not newton._within_error_target(increment, size, None, 0.5e-3)  # 0.5 > 0.25
+    assert newton._within_error_target(increment, size, None, 1e-3, True)
+    assert newton._within_error_target(increment, size, None, 0.75e-3, True)  # 0.5 <= 0.5625
+    assert not newton._within_error_target(increment, size, None, 0.5e-3, True)  # 0.5 > 0.25
     # after a fresh iteration with an increment 4x larger: rate 1/4, error left (quadratic
     # convergence) rate^2 / (1 - rate) = 1/12 of it: 6 x 1/12 = 0.5 of the target (the linear
     # estimate rate / (1 - rate) = 1/3 said 2 and iterated once more)
-    assert newton._within_error_target(12 * increment, 12 * size, 48 * size, 1e-3)
-    assert not newton._within_error_target(36 * increment, 36 * size, 144 * size, 1e-3)
-    assert not newton._within_error_target(3 * increment, 3 * size, 4 * size, 1e-3)  # 3.4
+    assert newton._within_error_target(12 * increment, 12 * size, 48 * size, 1e-3, True)
+    assert not newton._within_error_target(36 * increment, 36 * size, 144 * size, 1e-3, True)
+    assert not newton._within_error_target(3 * increment, 3 * size, 4 * size, 1e-3, True)  # 3.4
+    # after an increment of the solve grew: the linear estimate, 1/3 of it: 2 x the target
+    assert not newton._within_error_target(12 * increment, 12 * size, 48 * size, 1e-3, False)
+    assert newton._within_error_target(3 * increment, 3 * size, 12 * size, 1e-3, False)  # 0.5
 
 
-def _linear_error_left(self, increment, size, previous_fresh, h) -> bool:
+def _linear_error_left(self, increment, size, previous_fresh, h, contracting) -> bool:
     """The rule before: Hairer's linear rate / (1 - rate) after a fresh iteration."""
     from ancf_runtime.solvers.dynamics.problem import error_norm
 
@@ -199,10 +202,10 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     """4-element pendulum, generalized-alpha, error_tolerance 1e-4 (h <= 4 ms, 1 s): after two
     fresh iterations full Newton's error left is rate^2 / (1 - rate) times the last increment
     (e_k+1 = K e_k^2 with K from the two increments), not Hairer's linear rate / (1 - rate) of
-    a kept factorization. The same 317 steps take 754 instead of 816 iterations (1038 without
+    a kept factorization. The same 317 steps take 755 instead of 816 iterations (1038 without
     the error target); the tip stays within 3.4e-6 m of the runs without the target and with
-    the linear rule (its tip error against h = 10 us is 5.1e-4 m). The C engine takes the same decisions: the same
-    iteration counts, tips within 1e-11 m."""
+    the linear rule (its tip error against h = 10 us is 5.1e-4 m). The C engine takes the same
+    decisions: the same iteration counts, tips within 1e-11 m."""
     system, arm = paper_pendulum
     quadratic, tip = _controlled_1e4(system, arm, "python")
     c, tip_c = _controlled_1e4(system, arm, "c")
@@ -211,10 +214,42 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
     untargeted, tip_untargeted = _controlled_1e4(system, arm, "python")
     assert quadratic.stats.steps == linear.stats.steps == untargeted.stats.steps == 317
-    assert quadratic.stats.newton_iterations == 754
+    assert quadratic.stats.newton_iterations == 755
     assert linear.stats.newton_iterations == 816
     assert untargeted.stats.newton_iterations == 1038
     assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-5
     assert float(np.max(np.abs(tip - tip_linear))) < 1e-5
     assert c.stats.newton_iterations == quadratic.stats.newton_iterations
+    assert float(np.max(np.abs(tip_c - tip))) < 1e-10
+
+
+@needs_compiler
+def test_the_quadratic_model_waits_until_the_increments_shrink(paper_pendulum, monkeypatch) -> None:
+    """auto Newton, error_tolerance 1e-3 (h <= 4 ms, 1 s): after a slow kept factorization its
+    fresh iterations often start far from the solution (an increment grows before it shrinks),
+    where two increments say nothing about quadratic convergence; once an increment of a solve
+    grew, the error left is the linear rate / (1 - rate) again. Measured: 1021 iterations, the
+    tip within 1.1e-5 m of the run without the error target (1487 iterations); with the
+    quadratic model everywhere 917 iterations and 3.4e-5 m (errors left up to 12 x the target
+    on the work-precision pendulum). The C engine: the same iterations, tips within 1e-11 m."""
+    system, arm = paper_pendulum
+    result, tip = _controlled(system, arm, "generalized-alpha", "auto", "python")
+    c, tip_c = _controlled(system, arm, "generalized-alpha", "auto", "c")
+    within = stepper_module.Newton._within_error_target
+
+    def always_quadratic(self, increment, size, previous_fresh, h, contracting) -> bool:
+        return within(self, increment, size, previous_fresh, h, True)
+
+    monkeypatch.setattr(stepper_module.Newton, "_within_error_target", always_quadratic)
+    eager, tip_eager = _controlled(system, arm, "generalized-alpha", "auto", "python")
+    monkeypatch.undo()
+    monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
+    untargeted, tip_untargeted = _controlled(system, arm, "generalized-alpha", "auto", "python")
+    assert result.stats.steps == eager.stats.steps == untargeted.stats.steps
+    assert result.stats.newton_iterations == 1021
+    assert eager.stats.newton_iterations == 917
+    assert untargeted.stats.newton_iterations == 1487
+    assert float(np.max(np.abs(tip - tip_untargeted))) < 1.5e-5
+    assert float(np.max(np.abs(tip_eager - tip_untargeted))) > 3e-5
+    assert c.stats.newton_iterations == result.stats.newton_iterations
     assert float(np.max(np.abs(tip_c - tip))) < 1e-10
