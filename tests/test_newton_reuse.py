@@ -202,8 +202,8 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     """4-element pendulum, generalized-alpha, error_tolerance 1e-4 (h <= 4 ms, 1 s): after two
     fresh iterations full Newton's error left is rate^2 / (1 - rate) times the last increment
     (e_k+1 = K e_k^2 with K from the two increments), not Hairer's linear rate / (1 - rate) of
-    a kept factorization. The same 317 steps take 755 instead of 816 iterations (1038 without
-    the error target); the tip stays within 3.4e-6 m of the runs without the target and with
+    a kept factorization. The same 317 steps take 748 instead of 816 iterations (1038 without
+    the error target); the tip stays within 7.4e-8 m of the runs without the target and with
     the linear rule (its tip error against h = 10 us is 5.1e-4 m). The C engine takes the same
     decisions: the same iteration counts, tips within 1e-11 m."""
     system, arm = paper_pendulum
@@ -214,22 +214,23 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
     untargeted, tip_untargeted = _controlled_1e4(system, arm, "python")
     assert quadratic.stats.steps == linear.stats.steps == untargeted.stats.steps == 317
-    assert quadratic.stats.newton_iterations == 755
+    assert quadratic.stats.newton_iterations == 748
     assert linear.stats.newton_iterations == 816
     assert untargeted.stats.newton_iterations == 1038
-    assert float(np.max(np.abs(tip - tip_untargeted))) < 1e-5
-    assert float(np.max(np.abs(tip - tip_linear))) < 1e-5
+    assert float(np.max(np.abs(tip - tip_untargeted))) < 2e-7
+    assert float(np.max(np.abs(tip - tip_linear))) < 2e-7
     assert c.stats.newton_iterations == quadratic.stats.newton_iterations
     assert float(np.max(np.abs(tip_c - tip))) < 1e-10
 
 
 @needs_compiler
-def test_the_quadratic_model_waits_until_the_increments_shrink(paper_pendulum, monkeypatch) -> None:
+def test_the_quadratic_model_waits_for_fast_contraction(paper_pendulum, monkeypatch) -> None:
     """auto Newton, error_tolerance 1e-3 (h <= 4 ms, 1 s): after a slow kept factorization its
     fresh iterations often start far from the solution (an increment grows before it shrinks),
     where two increments say nothing about quadratic convergence; once an increment of a solve
-    grew, the error left is the linear rate / (1 - rate) again. Measured: 1021 iterations, the
-    tip within 1.1e-5 m of the run without the error target (1487 iterations); with the
+    was above CONTRACTION of the one before, the error left is the linear rate / (1 - rate)
+    again. Measured: 1046 iterations, the tip within 9.3e-6 m of the run without the error
+    target (1487 iterations); with the
     quadratic model everywhere 917 iterations and 3.4e-5 m (errors left up to 12 x the target
     on the work-precision pendulum). The C engine: the same iterations, tips within 1e-11 m."""
     system, arm = paper_pendulum
@@ -246,10 +247,10 @@ def test_the_quadratic_model_waits_until_the_increments_shrink(paper_pendulum, m
     monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
     untargeted, tip_untargeted = _controlled(system, arm, "generalized-alpha", "auto", "python")
     assert result.stats.steps == eager.stats.steps == untargeted.stats.steps
-    assert result.stats.newton_iterations == 1021
+    assert result.stats.newton_iterations == 1046
     assert eager.stats.newton_iterations == 917
     assert untargeted.stats.newton_iterations == 1487
-    assert float(np.max(np.abs(tip - tip_untargeted))) < 1.5e-5
+    assert float(np.max(np.abs(tip - tip_untargeted))) < 1.2e-5
     assert float(np.max(np.abs(tip_eager - tip_untargeted))) > 3e-5
     assert c.stats.newton_iterations == result.stats.newton_iterations
     assert float(np.max(np.abs(tip_c - tip))) < 1e-10

@@ -33,10 +33,11 @@ static int reject(Stepper *s, int reason, int64_t detail)
 /* A fresh iteration's error left within Newton's error target (error control), per
  * coordinate against error_scale: the increment after a first fresh iteration, rate^2 / (1 -
  * rate) times it after a fresh one before (previous_fresh >= 0; quadratic convergence), rate /
- * (1 - rate) once an increment of the solve grew (contracting 0), against a target that shrinks
+ * (1 - rate) once an increment of the solve was above contraction x the one before (quadratic
+ * 0), against a target that shrinks
  * as (h / time_step)^2 (stepper.Newton._within_error_target); 0 without a target. */
 static int within_error_target(const Stepper *s, const double *increment, double size,
-                               double previous_fresh, double h, int contracting)
+                               double previous_fresh, double h, int quadratic)
 {
     const double target = s->p[PARAM_NEWTON_ERROR];
     if (target <= 0.0) {
@@ -45,7 +46,7 @@ static int within_error_target(const Stepper *s, const double *increment, double
     double left = 1.0;
     if (previous_fresh >= 0.0) {
         const double rate = previous_fresh > 0.0 ? size / previous_fresh : INFINITY;
-        const double power = contracting ? rate * rate : rate;
+        const double power = quadratic ? rate * rate : rate;
         left = rate < 1.0 ? power / (1.0 - rate) : INFINITY;
     }
     double largest = 0.0;
@@ -65,7 +66,7 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
     const int64_t n = s->n;
     double previous = -1.0;       /* none yet */
     double previous_fresh = -1.0; /* the last increment if it was fresh; none yet */
-    int contracting = 1;          /* every increment so far smaller than the one before */
+    int contracting = 1; /* every increment so far at most contraction x the one before */
     *kept = 0;
     /* the contraction carried from the steps before, more cautious at every step that does
      * not measure it again (Hairer's eta^0.8: it grows towards 1 as the factorization ages) */
@@ -121,8 +122,9 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
         } else {
             eta = carried;
         }
-        if (previous >= 0.0 && size > previous) {
-            contracting = 0; /* still far from the solution: no quadratic model */
+        const int quadratic = contracting; /* the iterations before converged fast */
+        if (previous >= 0.0 && size > s->p[PARAM_CONTRACTION] * previous) {
+            contracting = 0; /* slow or growing: still far from the solution */
         }
         previous = size;
         for (int64_t i = 0; i < n; ++i) {
@@ -137,7 +139,7 @@ static int newton_iterate(Stepper *s, equations_fn equations, double t, double h
         }
         if (fresh) {
             if (size <= s->p[PARAM_TOLERANCE] * scale ||
-                within_error_target(s, s->r, size, previous_fresh, h, contracting)) {
+                within_error_target(s, s->r, size, previous_fresh, h, quadratic)) {
                 return 1;
             }
             previous_fresh = size;

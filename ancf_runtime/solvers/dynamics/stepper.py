@@ -171,7 +171,7 @@ class Newton:
     after a first fresh iteration (a fresh Jacobian converges quadratically, so the error left
     is far below it), rate^2 / (1 - rate) times it after a fresh one (quadratic convergence,
     e_k+1 = K e_k^2 with K measured by the two increments; rate / (1 - rate) once an increment
-    of the solve grew). The iterations that would
+    of the solve was above CONTRACTION of the one before). The iterations that would
     polish q1 below the step's own truncation error are saved. A kept
     factorization keeps its own test: it converges only linearly, and the error it would leave
     at the same target sits in the stiff axial modes (measured: the 4-element pendulum's tip
@@ -227,7 +227,7 @@ class Newton:
         layout = self.problem.layout
         previous, kept = None, False
         previous_fresh = None  # the increment of the last iteration if it was fresh
-        contracting = True  # every increment so far smaller than the one before
+        contracting = True  # every increment so far at most CONTRACTION of the one before
         if self._eta is not None:  # more cautious at every step that does not measure it
             self._eta = max(self._eta, EPSILON) ** 0.8
         carried = self._eta
@@ -261,8 +261,9 @@ class Newton:
                 self._eta = eta
             else:
                 eta = carried
-            if previous is not None and size > previous:
-                contracting = False  # still far from the solution: no quadratic model
+            quadratic = contracting  # the iterations before converged fast: Newton's regime
+            if previous is not None and size > CONTRACTION * previous:
+                contracting = False  # slow or growing: still far from the solution
             previous = size
             q1 = q1 + increment
             if not np.all(np.isfinite(q1)):
@@ -272,7 +273,7 @@ class Newton:
                 self._lu = None  # far from the solution: Newton's own steps converge faster
             if fresh:
                 if size <= self.tolerance * scale or self._within_error_target(
-                    increment, size, previous_fresh, h, contracting
+                    increment, size, previous_fresh, h, quadratic
                 ):
                     return q1, "", kept
                 previous_fresh = size
@@ -301,7 +302,7 @@ class Newton:
         size: float,
         previous_fresh: float | None,
         h: float,
-        contracting: bool,
+        quadratic: bool,
     ) -> bool:
         """A fresh iteration's error left within the error target, per coordinate against
         error_scale: the increment itself after a first fresh iteration (quadratic convergence
@@ -309,13 +310,15 @@ class Newton:
         increment / that one: fresh Jacobians converge quadratically, e_k+1 = K e_k^2, so with
         K = rate / |dq_k-1| the error after this increment is rate^2 |dq_k| (Hairer's linear
         rate / (1 - rate), a kept factorization's, cost a third iteration in 47 % of the steps
-        of the 4-element pendulum at error_tolerance 1e-4, measured: 1559 instead of 1299
-        iterations over 2 s, tip error 1.17e-3 and 1.21e-3 m). The quadratic model holds only
-        once the iteration converges: after an increment that grew (contracting False: the
-        solve is still on its way, as auto Newton's after a slow kept factorization often is)
-        the estimate is the linear one (measured with the quadratic one there: errors left up
-        to 12x the target, the tip 2e-4 m off at error_tolerance 1e-3). False without an
-        error target. The target shrinks as (h / time_step)^2: an error e of q1 is
+        of the 4-element pendulum at error_tolerance 1e-4, measured: 1559 instead of 1421
+        iterations over the same 620 steps of 2 s, tips within 1.3e-7 m). The quadratic model
+        holds only once the iteration is in Newton's regime: quadratic is False after any
+        increment above CONTRACTION of the one before (the solve is still on its way, as auto
+        Newton's after a slow kept factorization often is, or full Newton's from a far
+        predictor), and the estimate is the linear one (measured with the quadratic one
+        there: errors left up to 12x the target, the tip 2e-4 m off at error_tolerance 1e-3
+        with auto Newton; up to 7.8x with full Newton at 1e-4). False without an error
+        target. The target shrinks as (h / time_step)^2: an error e of q1 is
         an error of about 2 e / h in v1 and e / (beta h^2) in the acceleration, so below the
         largest step a fixed target would feed energy into the motion (measured: the chain of
         three soft beams gained 0.9 J per step at h = 2e-10 s and failed at t = 7.25 s)."""
@@ -324,7 +327,7 @@ class Newton:
         left = 1.0
         if previous_fresh is not None:
             rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
-            power = rate * rate if contracting else rate
+            power = rate * rate if quadratic else rate
             left = power / (1.0 - rate) if rate < 1.0 else math.inf
         weighted = error_norm(increment, self.problem.error_scale, 1.0)
         ratio = h / self.options.time_step
