@@ -310,7 +310,7 @@ class Newton:
         increment / that one: fresh Jacobians converge quadratically, e_k+1 = K e_k^2, so with
         K = rate / |dq_k-1| the error after this increment is rate^2 |dq_k| (Hairer's linear
         rate / (1 - rate), a kept factorization's, cost a third iteration in 47 % of the steps
-        of the 4-element pendulum at error_tolerance 1e-4, measured: 1559 instead of 1421
+        of the 4-element pendulum at error_tolerance 1e-4, this one in 25 %: 1559 instead of 1421
         iterations over the same 620 steps of 2 s, tips within 1.3e-7 m). The quadratic model
         holds only once the iteration is in Newton's regime: quadratic is False after any
         increment above CONTRACTION of the one before (the solve is still on its way, as auto
