@@ -131,7 +131,9 @@ def method_notes(scenes: list[Scene], refs: dict[str, Reference], repeats: int) 
         f"Exudyn alternate); a setting whose warm-up exceeds {SLOW_SECONDS:g} s gets "
         f"{SLOW_REPEATS} runs with the warm-up as the first, beyond {VERY_SLOW_SECONDS:g} s (or "
         "diverged) the warm-up is the only run. 'call' = our whole run_dynamic call "
-        "incl. the result assembly (energies, probes, ground reactions of the stored samples).",
+        "incl. the result assembly (energies, probes, ground reactions of the stored samples). "
+        f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')} (one BLAS "
+        "thread unless given: a spinning OpenBLAS worker competed with the timed runs).",
         f"- error: max over the stored samples (every {OUTPUT_INTERVAL:g} s; adaptive-explicit "
         "every 10th step) of |tip - tip_ref(t)|, tip_ref from our generalized-alpha at "
         f"h = {REFERENCE_STEP:g} s, Newton tolerance {REFERENCE_TOLERANCE:g}, same formulation "
