@@ -23,11 +23,10 @@ def full_states(
     qd = np.asarray((system.D @ vbar.T).T)
     if system.P.nnz:
         q += system.offset
-    if system.rotating:  # the driven clamps' frames turn with time: sample by sample
+    if system.rotating:  # the driven clamps' frames turn with time: every sample at once
         frames = system.frames
-        for i, t in enumerate(times):
-            qd[i] = frames.to_full(qd[i], t) + frames.frame_velocity(q[i], t)
-            q[i] = frames.to_full(q[i], t)
+        qd = frames.to_full(qd, times) + frames.frame_velocity(q, times)
+        q = frames.to_full(q, times)
     return q, qd
 
 
