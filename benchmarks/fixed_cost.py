@@ -247,6 +247,23 @@ def _measure_in(
     return json.loads(done.stdout)
 
 
+def side_by_side(
+    baseline: str | None, rounds: int, measure_in: Callable[[Path], dict]
+) -> dict[str, dict]:
+    """Round-robin measurements (measure_in(tree): key -> label -> samples) of this checkout,
+    and of the commit `baseline` (extracted by git archive) in turn with it: checkout name ->
+    key -> label -> all samples ("" alone; baseline and "this" side by side)."""
+    results: dict[str, dict] = {}
+    with tempfile.TemporaryDirectory() as folder:
+        checkouts = {"": Path(__file__).resolve().parent.parent}
+        if baseline:
+            checkouts = {baseline: _baseline_tree(baseline, Path(folder)), "this": checkouts[""]}
+        for _ in range(rounds):
+            for name, tree in checkouts.items():
+                _merge(results.setdefault(name, {}), measure_in(tree))
+    return results
+
+
 def _merge(into: dict, part: dict) -> None:
     for key, samples in part.items():
         for label, values in samples.items():
@@ -310,16 +327,11 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     load = os.getloadavg()[0]
     threads = args.blas_threads or os.environ.get("OPENBLAS_NUM_THREADS", "unset")
-    results: dict[str, dict] = {}
-    with tempfile.TemporaryDirectory() as folder:
-        checkouts = {"": Path(__file__).resolve().parent.parent}
-        if args.baseline:
-            base = _baseline_tree(args.baseline, Path(folder))
-            checkouts = {args.baseline: base, "this": checkouts[""]}
-        for _ in range(args.rounds):
-            for name, tree in checkouts.items():
-                measured = _measure_in(tree, keys, args.calls, args.blas_threads, args.fresh)
-                _merge(results.setdefault(name, {}), measured)
+    results = side_by_side(
+        args.baseline,
+        args.rounds,
+        lambda tree: _measure_in(tree, keys, args.calls, args.blas_threads, args.fresh),
+    )
     text = (
         f"{table(results, keys)}\n\n{args.rounds} rounds x {args.calls} calls per scene and "
         f"checkout; load average at the start {load:.2f}, at the end {os.getloadavg()[0]:.2f}; "

@@ -23,7 +23,6 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -115,21 +114,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:  # one measurement for a side-by-side run
         print(json.dumps(measure(keys, args.repeats)))
         return 0
-    from benchmarks.fixed_cost import _baseline_tree
+    from benchmarks.fixed_cost import side_by_side
 
     load = os.getloadavg()[0]
-    results: dict[str, dict] = {}
-    with tempfile.TemporaryDirectory() as folder:
-        checkouts = {"": Path(__file__).resolve().parent.parent}
-        if args.baseline:
-            base = _baseline_tree(args.baseline, Path(folder))
-            checkouts = {args.baseline: base, "this": checkouts[""]}
-        for _ in range(args.rounds):
-            for name, tree in checkouts.items():
-                for key, samples in _measure_in(tree, keys, args.repeats).items():
-                    into = results.setdefault(name, {}).setdefault(key, {})
-                    for part, values in samples.items():
-                        into.setdefault(part, []).extend(values)
+    results = side_by_side(
+        args.baseline, args.rounds, lambda tree: _measure_in(tree, keys, args.repeats)
+    )
     for samples in results.values():  # the sample count, once
         for parts in samples.values():
             parts["samples"] = parts["samples"][:1]

@@ -116,16 +116,7 @@ class Bodies:
             rows,
             self._rows(v),
             self._rows(a),
-            *self._per_body(
-                q,
-                self.position,
-                self.length,
-                self.mass,
-                self.inertia,
-                self.offset_t,
-                self.offset_n,
-                np.full(self.count, alpha),
-            ),
+            *self._inertia_inputs(q, alpha),
             force,
             *mats,
         )
@@ -133,6 +124,19 @@ class Bodies:
         if coefficients is not None:
             blocks = sum(c * m for c, m in zip(coefficients, mats, strict=True))
         return self._full(force, q), blocks
+
+    def _inertia_inputs(self, q: np.ndarray, alpha: float) -> tuple:
+        """The per-body inputs of the body_inertia kernel at q (alpha: the mass damping, 1/s)."""
+        return self._per_body(
+            q,
+            self.position,
+            self.length,
+            self.mass,
+            self.inertia,
+            self.offset_t,
+            self.offset_n,
+            np.full(self.count, alpha),
+        )
 
     def mass_blocks(self, q: np.ndarray) -> np.ndarray:
         """The bodies' mass matrices (n_bodies, 8, 8) at full coordinates q ((samples,
@@ -145,16 +149,7 @@ class Bodies:
             rows,
             zero,
             zero,
-            *self._per_body(
-                q,
-                self.position,
-                self.length,
-                self.mass,
-                self.inertia,
-                self.offset_t,
-                self.offset_n,
-                np.zeros(self.count),
-            ),
+            *self._inertia_inputs(q, 0.0),
             np.empty((n, N_DOF)),
             mass,
             None,
