@@ -107,6 +107,8 @@ def _inertia(
 
 
 def _chunk_inertia(system, t, q, v, forces) -> np.ndarray:
+    """M q'' of a chunk of samples (see _inertia): one constant LU without driven clamps or
+    rigid bodies, else every sample's reduced mass assembled and solved at once."""
     frames, machines = system.frames, system.machines
     bodies = None if machines is None else machines.bodies
     body_blocks = None if bodies is None else bodies.mass_blocks(q)  # (samples, bodies, 8, 8)
