@@ -185,11 +185,13 @@ def section_findings(ctx: Context) -> Section:
         "for the results, but step counts and `every` grids are off by one; computing t = k h would avoid it."
     )
     sec.say(
-        "5. **The chord error** (sections 3.1, 3.4, 3.6) is not a bug, but it is worth documenting. Generalized-"
-        "alpha and the midpoint scheme evaluate elastic forces at a weighted mean of absolute positions, so "
-        "axial forces, pin reactions and axial strain energy of rotating stiff beams are wrong by EA alpha_f "
-        "(1 - alpha_f) (w h)^2 / 2. Positions stay second-order accurate. Users who read forces need "
-        "(w h)^2 EA << N."
+        "5. **The chord error** (sections 3.1, 3.4, 3.6) is not a bug, but it is worth documenting. The "
+        "midpoint rule of the energy-conserving scheme evaluates elastic forces at the mean of absolute "
+        "positions, so axial forces, pin reactions and axial strain energy of rotating stiff beams are wrong "
+        "by EA (w h)^2 / 8. Positions stay second-order accurate. Users who read forces from that scheme "
+        "need (w h)^2 EA / 8 << N. Generalized-alpha no longer has it: since issue 12 it holds the "
+        "equations of motion at t_n+1 (Arnold & Bruls 2007), where the Chung-Hulbert form it had before "
+        "evaluated the forces at q_n+1-alpha_f and was off by EA alpha_f (1 - alpha_f) (w h)^2 / 2."
     )
     return sec
 
@@ -239,9 +241,21 @@ def _finding_divergence(sec: Section, ctx: Context) -> None:
         ],
         rows,
     )
-    if math.isnan(rows[0][4]):
+    if math.isnan(rows[0][4]) and rows[0][3] == "ok":
         sec.say(
             f"1. Generalized-alpha (rho_inf 0.9, h = 1 ms) did not diverge on the double pendulum within {fmt(end)} s."
+        )
+        return
+    if math.isnan(rows[0][4]):
+        sec.say(
+            "1. Generalized-alpha (rho_inf 0.9) at a fixed h = 1 ms stops on the double pendulum at "
+            f"t = {sec.value('divergence: fixed-step stop', rows[0][5], 's')}, at its first bad step "
+            "(the divergence monitor checks every step; the message names the element and its "
+            "stretch), and keeps no blown-up state: the largest stored energy is "
+            f"{sec.value('divergence: max stored energy', rows[0][7], 'J')} and no stored tip is beyond "
+            "the 3.6 m the beams reach. Before issue 12 the driver kept converged states of a diverged "
+            "run (tips far beyond that reach, energies of 1e9 J). With error control, the default, the "
+            "run completes 100 s (section 3.3)."
         )
         return
     sec.say(
