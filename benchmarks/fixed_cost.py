@@ -9,7 +9,7 @@ the work-precision benchmark runs ours) on the 4- and 16-element pendulums and o
 steps. Each part is timed by a wrapper around the function that does it (plan, the packing
 of the model's arrays, create(), the run, the Result's energies, probes and reactions);
 "self" is the time of a parent outside its timed parts. The totals are measured apart,
-without the wrappers: the whole call and stats.wall_time (which starts in run_dynamic_c),
+without the wrappers: the whole call and stats.wall_time (which starts in run_segment_c),
 repeated on one System and the first call on a freshly built System (its build untimed, as
 the work-precision benchmark runs). The parts are timed on repeated calls, or with --fresh on
 first calls. Medians over all calls of all rounds, in ms.

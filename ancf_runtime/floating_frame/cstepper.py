@@ -106,7 +106,7 @@ def run_c(
     progress: Callable[[float, float, int], None] | None = None,
 ) -> tuple[Trajectory, SolverStats, dict]:
     """The run on the C engine: (trajectory, statistics, the engine's entries of extra); the
-    wall time counts the creation of the C stepper, as ANCF's run_dynamic_c does."""
+    wall time counts the creation of the C stepper, as ANCF's run_segment_c does."""
     start_wall = clock.perf_counter()
     library = _library(problem, options)
     if isinstance(library, str):
