@@ -78,12 +78,14 @@ def test_the_error_a_kept_factorization_may_leave() -> None:
         DynamicOptions(newton="chord")
 
 
-def _controlled(system, arm, integrator: str, newton: str, engine: str):
+def _controlled(
+    system, arm, integrator: str, newton: str, engine: str, error_tolerance: float = 1e-3
+):
     options = DynamicOptions(
         integrator=integrator,
         time_step=4e-3,
         end_time=1.0,
-        error_tolerance=1e-3,
+        error_tolerance=error_tolerance,
         newton=newton,
         every=5,
         engine=engine,
@@ -171,30 +173,6 @@ def test_the_error_target_shrinks_with_the_step_as_h_squared(paper_pendulum) -> 
     assert newton._within_error_target(3 * increment, 3 * size, 12 * size, 1e-3, False)  # 0.5
 
 
-def _linear_error_left(self, increment, size, previous_fresh, h, contracting) -> bool:
-    """The rule before: Hairer's linear rate / (1 - rate) after a fresh iteration."""
-    from ancf_runtime.solvers.dynamics.problem import error_norm
-
-    if self.error_target <= 0.0:
-        return False
-    left = 1.0
-    if previous_fresh is not None:
-        rate = size / previous_fresh if previous_fresh > 0.0 else math.inf
-        left = rate / (1.0 - rate) if rate < 1.0 else math.inf
-    ratio = h / self.options.time_step
-    weighted = error_norm(increment, self.problem.error_scale, 1.0)
-    return left * weighted <= self.error_target * (ratio * ratio)
-
-
-def _controlled_1e4(system, arm, engine: str):
-    options = DynamicOptions(
-        time_step=4e-3, end_time=1.0, error_tolerance=1e-4, newton="full", every=5, engine=engine
-    )
-    result = run_dynamic(system, options, (Probe("tip", "position", arm.end_point),))
-    assert result.ok, result.message
-    return result, np.asarray(result.probes["tip"])
-
-
 @needs_compiler
 def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     paper_pendulum, monkeypatch
@@ -207,12 +185,22 @@ def test_two_fresh_iterations_leave_the_error_of_quadratic_convergence(
     the linear rule (its tip error against h = 10 us is 5.1e-4 m). The C engine takes the same
     decisions: the same iteration counts, tips within 1e-11 m."""
     system, arm = paper_pendulum
-    quadratic, tip = _controlled_1e4(system, arm, "python")
-    c, tip_c = _controlled_1e4(system, arm, "c")
-    monkeypatch.setattr(stepper_module.Newton, "_within_error_target", _linear_error_left)
-    linear, tip_linear = _controlled_1e4(system, arm, "python")
+
+    def run(engine: str):
+        return _controlled(system, arm, "generalized-alpha", "full", engine, 1e-4)
+
+    quadratic, tip = run("python")
+    c, tip_c = run("c")
+    within = stepper_module.Newton._within_error_target
+
+    def linear_rule(self, increment, size, previous_fresh, h, contracting) -> bool:
+        """The rule before: Hairer's linear rate / (1 - rate) after a fresh iteration."""
+        return within(self, increment, size, previous_fresh, h, False)
+
+    monkeypatch.setattr(stepper_module.Newton, "_within_error_target", linear_rule)
+    linear, tip_linear = run("python")
     monkeypatch.setattr(stepper_module, "NEWTON_ERROR_FRACTION", 0.0)
-    untargeted, tip_untargeted = _controlled_1e4(system, arm, "python")
+    untargeted, tip_untargeted = run("python")
     assert quadratic.stats.steps == linear.stats.steps == untargeted.stats.steps == 317
     assert quadratic.stats.newton_iterations == 748
     assert linear.stats.newton_iterations == 816

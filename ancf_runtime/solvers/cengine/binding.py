@@ -277,9 +277,13 @@ class CStepper:
         included), and its wall time."""
         return SolverStats(**{k: int(self.stat(k)) for k in STAT_FIELDS}, wall_time=wall_time)
 
+    def reason_code(self) -> str:
+        """The layout's name of the last rejection's or the failure's reason ("energy_gain", ...)."""
+        return self.library.layout["reasons"][int(self.stat("reason"))]
+
     def reason(self) -> str:
         """The Python loop's words for the reason of the last rejection or the failure."""
-        code = self.library.layout["reasons"][int(self.stat("reason"))]
+        code = self.reason_code()
         if code in ("unstable_step", "diverged"):  # the guard words the RK4 limit
             self.guard.stable_step = self.stat("stable_step")
             self.guard.omega_max = self.stat("omega_max")
@@ -368,7 +372,7 @@ def run_chunks(
             if outcome != "ok":
                 status, message = "failed", stepper.failure_message()
                 if not stepper.stat("fail_final"):
-                    stalled_on = stepper.library.layout["reasons"][int(stepper.stat("reason"))]
+                    stalled_on = stepper.reason_code()
                 break
             if clock.perf_counter() - start_wall > options.max_wall_time:
                 status = "failed"
@@ -408,11 +412,10 @@ def run_segment_c(
     chosen: Plan,
     progress: Callable[[float, float, int], None] | None = None,
     start: InitialState | None = None,
-    start_wall: float | None = None,
 ) -> tuple[Trajectory, SolverStats, int]:
     """One run of the C engine (from the reference, or from `start`): the stored samples, the
-    statistics (wall time from start_wall, default now) and the number of C calls."""
-    start_wall = clock.perf_counter() if start_wall is None else start_wall
+    statistics (wall time from the creation of the C stepper) and the number of C calls."""
+    start_wall = clock.perf_counter()
     stepper = CStepper(system, options, chosen, start)
     trajectory, stats = run_chunks(stepper, options, progress, start_wall)
     return trajectory, stats, stepper.calls
